@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(sert LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SERT_WERROR "Treat warnings in project code as errors" OFF)
+option(SERT_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SERT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+# x86-64-v3 = AVX2 + FMA: the dense layers of nn/ need it for their speed goals.
+set(SERT_ARCH "x86-64-v3" CACHE STRING "Target architecture for -march (empty: compiler default)")
+if(SERT_ARCH)
+  add_compile_options(-march=${SERT_ARCH})
+endif()
+
+# Warnings apply to project targets only (dependencies are SYSTEM includes).
+add_library(sert_warnings INTERFACE)
+target_compile_options(sert_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${SERT_WERROR}>:-Werror>)
+
+add_subdirectory(src/sert)
+add_subdirectory(apps/sert)
+
+if(SERT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SERT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

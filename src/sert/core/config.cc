@@ -1,0 +1,131 @@
+// TOML parsing, overrides and error messages for the config schemas (see config.h).
+#include "sert/core/config.h"
+
+#include <sstream>
+
+#include "sert/core/atomic_file.h"
+
+namespace sert::config {
+
+std::string Dotted(std::string_view table, std::string_view key) {
+  if (table.empty()) return std::string(key);
+  return fmt::format("{}.{}", table, key);
+}
+
+std::string Where(const toml::node& node, std::string_view source) {
+  const auto& src = node.source();
+  if (src.begin.line == 0) return source.empty() ? "" : fmt::format("{}: ", source);
+  return fmt::format("{}:{}:{}: ", source, src.begin.line, src.begin.column);
+}
+
+toml::table ParseToml(std::string_view text, std::string_view source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, b.line, b.column,
+                                 e.description()));
+  }
+}
+
+toml::table ParseTomlFile(const std::string& path) { return ParseToml(ReadFile(path), path); }
+
+void MergeInto(toml::table& base, const toml::table& over) {
+  for (const auto& [key, node] : over) {
+    toml::node* existing = base.get(key);
+    if (existing != nullptr && existing->is_table() && node.is_table()) {
+      MergeInto(*existing->as_table(), *node.as_table());
+    } else {
+      base.insert_or_assign(key, node);
+    }
+  }
+}
+
+void ApplyOverride(toml::table& root, std::string_view assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    ThrowInput("--set '{}': expected key=value, e.g. --set fleet.uavs=3", assignment);
+  }
+  std::string key(assignment.substr(0, eq));
+  std::string value(assignment.substr(eq + 1));
+  while (!key.empty() && key.back() == ' ') key.pop_back();
+  for (char c : key) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-')) {
+      ThrowInput("--set '{}': key '{}' may hold only letters, digits, '_', '-' and '.'",
+                 assignment, key);
+    }
+  }
+  toml::table parsed;
+  try {
+    parsed = toml::parse("__v = " + value);
+  } catch (const toml::parse_error&) {
+    toml::table t;
+    t.insert("__v", value);  // a bare word is a string
+    parsed = std::move(t);
+  }
+  toml::node* v = parsed.get("__v");
+  // Walk/create the tables of the dotted key.
+  toml::table* table = &root;
+  size_t start = 0;
+  while (true) {
+    const size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+    if (part.empty()) ThrowInput("--set '{}': empty part in key '{}'", assignment, key);
+    if (dot == std::string::npos) {
+      table->insert_or_assign(part, *v);
+      return;
+    }
+    toml::node* next = table->get(part);
+    if (next == nullptr) {
+      table->insert(part, toml::table{});
+      next = table->get(part);
+    }
+    if (!next->is_table()) {
+      ThrowInput("--set '{}': '{}' is a value, not a table", assignment,
+                 key.substr(0, dot));
+    }
+    table = next->as_table();
+    start = dot + 1;
+  }
+}
+
+void Reader::Finish() const {
+  for (const auto& [key, node] : table_) {
+    if (seen_.count(std::string(key.str())) == 0) {
+      std::string known;
+      for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
+      const std::string where = path_.empty() ? "top level" : fmt::format("table [{}]", path_);
+      throw InputError(fmt::format("{}config error: unknown key '{}' in {} (known keys: {})",
+                                   Where(node, source_), key.str(), where, known));
+    }
+  }
+}
+
+void Reader::Fail(const toml::node& node, std::string_view key, std::string_view expected) const {
+  std::ostringstream got;
+  got << node;
+  throw InputError(fmt::format("{}config error: {} = {} is not {}", Where(node, source_),
+                               Dotted(path_, key), got.str(), expected));
+}
+
+void Reader::OutOfRange(const toml::node& node, std::string_view key, double v,
+                        Range range) const {
+  auto show = [](double x) {
+    if (std::isinf(x)) return std::string(x < 0 ? "-inf" : "inf");
+    return fmt::format("{}", x);
+  };
+  throw InputError(fmt::format("{}config error: {} = {} is out of range [{}, {}]",
+                               Where(node, source_), Dotted(path_, key), show(v), show(range.lo),
+                               show(range.hi)));
+}
+
+uint64_t Fnv1a(std::string_view text) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+}  // namespace sert::config

@@ -1,0 +1,32 @@
+# One GoogleTest executable per layer folder; every test is discovered into ctest with the
+# label of its suite: `unit` (exact behaviour, fast, also run under the sanitizers),
+# `convergence` (learning quality, release build only) and `experiments` (--quick runs).
+include(GoogleTest)
+
+function(sert_test_suite folder label)
+  cmake_parse_arguments(S "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  if(NOT srcs)
+    return()
+  endif()
+  set(target sert_${folder}_tests)
+  add_executable(${target} ${srcs})
+  target_link_libraries(${target} PRIVATE ${S_DEPS} GTest::gtest GTest::gtest_main GTest::gmock sert_warnings)
+  target_compile_definitions(${target} PRIVATE
+    SERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SERT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    SERT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+endfunction()
+
+sert_test_suite(core unit DEPS sert_core)
+sert_test_suite(world unit DEPS sert_world)
+sert_test_suite(planners unit DEPS sert_planners)
+sert_test_suite(nn unit DEPS sert_nn)
+sert_test_suite(replay unit DEPS sert_replay)
+sert_test_suite(agents unit DEPS sert_agents)
+sert_test_suite(fault unit DEPS sert_fault)
+sert_test_suite(train unit DEPS sert_train)
+sert_test_suite(cli unit DEPS sert_train)
+sert_test_suite(convergence convergence DEPS sert_train)
+sert_test_suite(experiments experiments DEPS sert_experiments)
