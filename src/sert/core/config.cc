@@ -103,7 +103,7 @@ void Reader::Finish() const {
 
 void Reader::Fail(const toml::node& node, std::string_view key, std::string_view expected) const {
   std::ostringstream got;
-  got << node;
+  node.visit([&got](const auto& n) { got << n; });
   throw InputError(fmt::format("{}config error: {} = {} is not {}", Where(node, source_),
                                Dotted(path_, key), got.str(), expected));
 }

@@ -1,0 +1,574 @@
+// The rules of the coverage world (DESIGN.md §2; paper §3.1-3.2): move resolution with the
+// collision fixed point, coverage and sensing, the reward table, the CDM exchange through the
+// UGV and peers, comm-loss windows, failures, endurance and the episode's metrics.
+#include "sert/world/env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sert/core/error.h"
+
+namespace sert::world {
+
+namespace {
+constexpr uint8_t kCovered = static_cast<uint8_t>(Cell::kCovered);
+constexpr uint8_t kObstacle = static_cast<uint8_t>(Cell::kObstacle);
+}  // namespace
+
+Env::Env(std::shared_ptr<const World> world)
+    : world_(std::move(world)),
+      n_(world_->num_uavs()),
+      rows_(world_->rows()),
+      cols_(world_->cols()),
+      cells_(world_->cells()) {
+  const auto n = static_cast<size_t>(n_);
+  const auto cells = static_cast<size_t>(cells_);
+  covered_.assign(cells, 0);
+  to_cover_.assign(cells, 0);
+  pos_.assign(n, kNoPos);
+  pending_.assign(n, kNoPos);
+  target_.assign(n, kNoPos);
+  chose_.assign(n, 0);
+  alive_.assign(n, 0);
+  connected_.assign(n, 0);
+  blocked_.assign(n, 0);
+  group_.assign(n, 0);
+  cdm_.assign(n * cells, 0);
+  self_cdm_.assign(n * cells, 0);
+  ugv_cdm_.assign(cells, 0);
+  known_pos_.assign(n * n, kNoPos);
+  ugv_pos_.assign(n, kNoPos);
+  last_.assign(n, UavStep{});
+  fail_at_step_.assign(n, -1);
+  fail_after_cells_.assign(n, -1);
+  bfs_dist_.assign(cells, -1);
+  bfs_queue_.assign(cells, 0);
+}
+
+// ---------------------------------------------------------------------------- reset
+
+void Env::Reset(uint64_t seed) {
+  const auto& cfg = world_->config();
+  Rng layout_rng(DeriveSeed(seed, 1));
+  Rng fault_rng(DeriveSeed(seed, 2));
+  DrawEpisodeLayout(layout_rng);
+  DrawFaults(fault_rng);
+  ComputeCellsToCover();
+
+  step_ = 0;
+  done_ = false;
+  std::fill(covered_.begin(), covered_.end(), 0);
+  std::fill(cdm_.begin(), cdm_.end(), 0);
+  std::fill(self_cdm_.begin(), self_cdm_.end(), 0);
+  std::fill(ugv_cdm_.begin(), ugv_cdm_.end(), 0);
+  std::fill(known_pos_.begin(), known_pos_.end(), kNoPos);
+  std::fill(ugv_pos_.begin(), ugv_pos_.end(), kNoPos);
+  std::fill(chose_.begin(), chose_.end(), 0);
+  std::fill(pending_.begin(), pending_.end(), kNoPos);
+
+  metrics_ = EpisodeMetrics{};
+  const auto n = static_cast<size_t>(n_);
+  metrics_.new_cells_per_uav.assign(n, 0);
+  metrics_.overlap_per_uav.assign(n, 0);
+  metrics_.effective_coverage_m2.assign(n, 0.0);
+  metrics_.path_length_m.assign(n, 0.0);
+  metrics_.steps_disconnected.assign(n, 0);
+  metrics_.coverage_curve.clear();
+  metrics_.coverage_curve.reserve(static_cast<size_t>(world_->max_steps()) + 1);
+  metrics_.cells_to_cover = cells_to_cover_;
+  metrics_.unreachable_cells = truth_.CountFree() - cells_to_cover_;
+
+  covered_count_ = 0;
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    pos_[u] = starts_[u];
+    alive_[u] = 1;
+    last_[u] = UavStep{};
+    uint8_t& c = covered_[static_cast<size_t>(truth_.Index(pos_[u]))];
+    if (c == 0) {
+      c = 1;
+      ++covered_count_;
+    }
+    CoverAndSense(i);
+  }
+  (void)cfg;
+  ApplyFailures(/*after_move=*/false);
+  UpdateLinks();
+  Exchange();
+  metrics_.coverage_curve.push_back(CoveredFraction());
+  FinishEpisodeIfDone();
+}
+
+void Env::DrawEpisodeLayout(Rng& rng) {
+  const auto& cfg = world_->config();
+  truth_ = world_->base_map();
+  const auto& fixed = world_->fixed_starts();
+  // Fixed obstacles (redraw_obstacles = false) come from a stream that ignores the episode
+  // seed, so every episode of every run sees the same layout.
+  Rng fixed_rng(DeriveSeed(0x5e27'0b57ULL, 3));
+  Rng& obstacle_rng = cfg.map.redraw_obstacles ? rng : fixed_rng;
+  truth_.AddRandomObstacles(cfg.map.obstacles, fixed, obstacle_rng);
+  starts_.assign(fixed.begin(), fixed.end());
+  if (starts_.empty()) {
+    // Random distinct free cells (paper §5.1: "randomly positioned within the grid").
+    free_scratch_.clear();
+    for (int k = 0; k < cells_; ++k) {
+      if (!truth_.BlockedAt(k)) free_scratch_.push_back(k);
+    }
+    for (int i = 0; i < n_; ++i) {
+      const auto left = static_cast<uint32_t>(free_scratch_.size() - static_cast<size_t>(i));
+      const size_t j = static_cast<size_t>(i) + rng.UniformInt(left);
+      std::swap(free_scratch_[static_cast<size_t>(i)], free_scratch_[j]);
+      starts_.push_back(truth_.At(free_scratch_[static_cast<size_t>(i)]));
+    }
+  }
+}
+
+void Env::DrawFaults(Rng& rng) {
+  const auto& f = world_->config().faults;
+  loss_windows_.clear();
+  std::fill(fail_at_step_.begin(), fail_at_step_.end(), -1);
+  std::fill(fail_after_cells_.begin(), fail_after_cells_.end(), -1);
+  for (const auto& w : f.comm_loss) loss_windows_.push_back({w.uav, w.start_step, w.end_step});
+  for (const auto& s : f.failure) {
+    auto& at = fail_at_step_[static_cast<size_t>(s.uav)];
+    auto& after = fail_after_cells_[static_cast<size_t>(s.uav)];
+    if (s.at_step >= 0) at = at < 0 ? s.at_step : std::min(at, s.at_step);
+    if (s.after_cells >= 0) after = after < 0 ? s.after_cells : std::min(after, s.after_cells);
+  }
+  const int horizon = world_->max_steps();
+  if (f.random_comm_loss_rate > 0) {
+    const int span = f.random_comm_loss_max_steps - f.random_comm_loss_min_steps + 1;
+    for (int i = 0; i < n_; ++i) {
+      for (int t = 0; t < horizon; ++t) {
+        if (!rng.Bernoulli(f.random_comm_loss_rate)) continue;
+        const int len = f.random_comm_loss_min_steps +
+                        static_cast<int>(rng.UniformInt(static_cast<uint32_t>(span)));
+        loss_windows_.push_back({i, t, t + len});
+        t += len;  // windows of one UAV do not overlap
+      }
+    }
+  }
+  if (f.random_failure_rate > 0) {
+    for (int i = 0; i < n_; ++i) {
+      for (int t = 1; t < horizon; ++t) {
+        if (rng.Bernoulli(f.random_failure_rate)) {
+          auto& at = fail_at_step_[static_cast<size_t>(i)];
+          at = at < 0 ? t : std::min(at, t);
+          break;
+        }
+      }
+    }
+  }
+}
+
+void Env::ComputeCellsToCover() {
+  std::fill(to_cover_.begin(), to_cover_.end(), 0);
+  int head = 0;
+  int tail = 0;
+  for (const Pos s : starts_) {
+    const int k = truth_.Index(s);
+    if (to_cover_[static_cast<size_t>(k)] == 0) {
+      to_cover_[static_cast<size_t>(k)] = 1;
+      bfs_queue_[static_cast<size_t>(tail++)] = k;
+    }
+  }
+  while (head < tail) {
+    const Pos p = truth_.At(bfs_queue_[static_cast<size_t>(head++)]);
+    for (Move m : kAllMoves) {
+      const Pos q = Apply(p, m);
+      if (!truth_.InBounds(q) || truth_.Blocked(q)) continue;
+      const int k = truth_.Index(q);
+      if (to_cover_[static_cast<size_t>(k)] == 0) {
+        to_cover_[static_cast<size_t>(k)] = 1;
+        bfs_queue_[static_cast<size_t>(tail++)] = k;
+      }
+    }
+  }
+  cells_to_cover_ = tail;
+}
+
+// ---------------------------------------------------------------------------- decisions
+
+int Env::num_alive() const {
+  return static_cast<int>(std::count(alive_.begin(), alive_.end(), uint8_t{1}));
+}
+
+bool Env::Hears(int i, int j) const {
+  if (i == j) return true;
+  return group_[static_cast<size_t>(i)] >= 0 &&
+         group_[static_cast<size_t>(i)] == group_[static_cast<size_t>(j)];
+}
+
+uint8_t Env::LegalMask(int uav) const {
+  const Pos p = pos_[static_cast<size_t>(uav)];
+  const bool mask_obstacles = world_->config().rules.mask_known_obstacles;
+  const uint8_t* known = cdm(uav);
+  uint8_t mask = 0;
+  for (Move m : kAllMoves) {
+    const Pos q = Apply(p, m);
+    if (!truth_.InBounds(q)) continue;
+    if (mask_obstacles && known[truth_.Index(q)] == kObstacle) continue;
+    mask |= static_cast<uint8_t>(1u << static_cast<int>(m));
+  }
+  return mask;
+}
+
+void Env::Choose(int uav, Move move) {
+  if (uav < 0 || uav >= n_) ThrowInput("UAV {} does not exist (the fleet has {})", uav, n_);
+  const auto u = static_cast<size_t>(uav);
+  if (done_) ThrowInput("step {}: the episode has ended; UAV {} cannot move", step_, uav);
+  if (alive_[u] == 0) ThrowInput("step {}: UAV {} has failed and cannot move", step_, uav);
+  if (chose_[u] != 0) ThrowInput("step {}: UAV {} already chose its move", step_, uav);
+  if ((LegalMask(uav) & (1u << static_cast<int>(move))) == 0) {
+    const Pos p = pos_[u];
+    ThrowInput("step {}: UAV {} at [{}, {}] cannot move {} (masked: {})", step_, uav, p.row, p.col,
+               MoveName(move),
+               truth_.InBounds(Apply(p, move)) ? "known obstacle" : "leaves the grid");
+  }
+  chose_[u] = 1;
+  pending_[u] = Apply(pos_[u], move);
+  last_[u].action = move;
+}
+
+// ---------------------------------------------------------------------------- resolution
+
+float Env::Step(std::span<const Move> joint) {
+  SERT_CHECK(static_cast<int>(joint.size()) == n_);
+  for (int i = 0; i < n_; ++i) {
+    if (alive_[static_cast<size_t>(i)] != 0) Choose(i, joint[static_cast<size_t>(i)]);
+  }
+  return Step();
+}
+
+float Env::Step() {
+  if (done_) ThrowInput("step {}: the episode has ended", step_);
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    if (alive_[u] != 0 && chose_[u] == 0) ThrowInput("step {}: UAV {} has no move", step_, i);
+  }
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    if (alive_[u] != 0 && connected_[u] == 0) ++metrics_.steps_disconnected[u];
+  }
+
+  ResolveMoves();
+  const double cell_m = world_->cell_m();
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    UavStep& s = last_[u];
+    const Move action = s.action;
+    s = UavStep{};
+    s.action = action;
+    if (alive_[u] == 0) continue;
+    s.acted = true;
+    if (blocked_[u] != 0) {
+      s.blocked = true;
+      if (truth_.Blocked(target_[u])) {
+        ++metrics_.collisions_obstacle;
+      } else {
+        ++metrics_.collisions_uav;
+      }
+    } else {
+      pos_[u] = target_[u];
+      metrics_.path_length_m[u] += cell_m;
+      uint8_t& c = covered_[static_cast<size_t>(truth_.Index(pos_[u]))];
+      if (c == 0) {
+        c = 1;
+        ++covered_count_;
+        s.new_cell = true;
+        ++metrics_.new_cells_per_uav[u];
+      } else {
+        s.overlap = true;
+        ++metrics_.overlap_cells;
+        ++metrics_.overlap_per_uav[u];
+      }
+    }
+    CoverAndSense(i);
+  }
+
+  ++step_;
+  std::fill(chose_.begin(), chose_.end(), 0);
+  std::fill(pending_.begin(), pending_.end(), kNoPos);
+  ApplyFailures(/*after_move=*/true);
+  UpdateLinks();
+  Exchange();
+  FinishEpisodeIfDone();
+  AssignRewards();
+  metrics_.steps = step_;
+  metrics_.coverage_curve.push_back(CoveredFraction());
+  float joint = 0;
+  for (const UavStep& s : last_) joint += s.reward;
+  metrics_.joint_return += joint;
+  return joint;
+}
+
+void Env::ResolveMoves() {
+  // Targets of alive UAVs; failed UAVs are out of the airspace.
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    blocked_[u] = 0;
+    if (alive_[u] == 0) continue;
+    target_[u] = pending_[u];
+    if (truth_.Blocked(target_[u])) blocked_[u] = 1;
+  }
+  // Same target or swap: both blocked.
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    if (alive_[u] == 0) continue;
+    for (int j = i + 1; j < n_; ++j) {
+      const auto v = static_cast<size_t>(j);
+      if (alive_[v] == 0) continue;
+      const bool same = target_[u] == target_[v];
+      const bool swap = target_[u] == pos_[v] && target_[v] == pos_[u];
+      if (same || swap) blocked_[u] = blocked_[v] = 1;
+    }
+  }
+  // A move onto the cell of a UAV that stays (blocked) is blocked too, to a fixed point.
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (int i = 0; i < n_; ++i) {
+      const auto u = static_cast<size_t>(i);
+      if (alive_[u] == 0 || blocked_[u] != 0) continue;
+      for (int j = 0; j < n_; ++j) {
+        const auto v = static_cast<size_t>(j);
+        if (j == i || alive_[v] == 0 || blocked_[v] == 0) continue;
+        if (target_[u] == pos_[v]) {
+          blocked_[u] = 1;
+          changed = true;
+          break;
+        }
+      }
+    }
+  }
+}
+
+void Env::CoverAndSense(int uav) {
+  const auto u = static_cast<size_t>(uav);
+  uint8_t* mine = &cdm_[u * static_cast<size_t>(cells_)];
+  uint8_t* self = &self_cdm_[u * static_cast<size_t>(cells_)];
+  const Pos p = pos_[u];
+  const int here = truth_.Index(p);
+  mine[here] = std::max(mine[here], kCovered);
+  self[here] = std::max(self[here], kCovered);
+  const int r = world_->config().fleet.sense_radius;
+  const int r0 = std::max(0, p.row - r);
+  const int r1 = std::min(rows_ - 1, p.row + r);
+  const int c0 = std::max(0, p.col - r);
+  const int c1 = std::min(cols_ - 1, p.col + r);
+  for (int row = r0; row <= r1; ++row) {
+    for (int col = c0; col <= c1; ++col) {
+      const int k = row * cols_ + col;
+      if (truth_.BlockedAt(k)) {
+        mine[k] = kObstacle;
+        self[k] = kObstacle;
+      }
+    }
+  }
+}
+
+bool Env::InLossWindow(int uav, int step) const {
+  for (const Window& w : loss_windows_) {
+    if (w.uav == uav && step >= w.start && step < w.end) return true;
+  }
+  return false;
+}
+
+void Env::UpdateLinks() {
+  const auto& comms = world_->config().comms;
+  ugv_cell_ = world_->UgvCellAt(step_);
+  const double cell_m = world_->cell_m();
+  auto dist_m = [cell_m](Pos a, Pos b) {
+    const double dr = a.row - b.row;
+    const double dc = a.col - b.col;
+    return std::sqrt(dr * dr + dc * dc) * cell_m;
+  };
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    bool link = alive_[u] != 0 && !InLossWindow(i, step_);
+    if (link && comms.ugv_range_m > 0) link = dist_m(pos_[u], ugv_cell_) <= comms.ugv_range_m;
+    connected_[u] = link;
+  }
+  // Groups that exchange data this step: the UGV with every connected UAV (group 0), and
+  // UAVs within peer range of each other, transitively (a union-find over N <= 8 nodes).
+  int parent[kMaxUavs + 1];
+  const int ugv = n_;
+  for (int k = 0; k <= n_; ++k) parent[k] = k;
+  auto find = [&parent](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  auto unite = [&](int a, int b) { parent[find(a)] = find(b); };
+  for (int i = 0; i < n_; ++i) {
+    if (connected_[static_cast<size_t>(i)] != 0) unite(i, ugv);
+  }
+  if (comms.peer_range_m > 0) {
+    for (int i = 0; i < n_; ++i) {
+      if (alive_[static_cast<size_t>(i)] == 0) continue;
+      for (int j = i + 1; j < n_; ++j) {
+        if (alive_[static_cast<size_t>(j)] == 0) continue;
+        if (dist_m(pos_[static_cast<size_t>(i)], pos_[static_cast<size_t>(j)]) <= comms.peer_range_m) {
+          unite(i, j);
+        }
+      }
+    }
+  }
+  for (int i = 0; i < n_; ++i) {
+    group_[static_cast<size_t>(i)] = alive_[static_cast<size_t>(i)] != 0 ? find(i) : -1;
+  }
+  ugv_group_ = find(ugv);
+}
+
+void Env::Exchange() {
+  const auto cells = static_cast<size_t>(cells_);
+  // Everyone knows its own position.
+  for (int i = 0; i < n_; ++i) {
+    known_pos_[static_cast<size_t>(i * n_ + i)] = alive_[static_cast<size_t>(i)] ? pos_[static_cast<size_t>(i)] : kNoPos;
+  }
+  for (int g = 0; g <= n_; ++g) {
+    // Members of group g (a group is named by its union-find root).
+    int members[kMaxUavs];
+    int count = 0;
+    for (int i = 0; i < n_; ++i) {
+      if (group_[static_cast<size_t>(i)] == g) members[count++] = i;
+    }
+    const bool with_ugv = ugv_group_ == g;
+    if (count == 0 || (count == 1 && !with_ugv)) continue;
+    // Merge CDMs by element-wise max (paper §3.1.1) into the first member, then copy back.
+    uint8_t* merged = with_ugv ? ugv_cdm_.data() : &cdm_[static_cast<size_t>(members[0]) * cells];
+    for (int k = 0; k < count; ++k) {
+      const uint8_t* src = &cdm_[static_cast<size_t>(members[k]) * cells];
+      if (src == merged) continue;
+      for (size_t c = 0; c < cells; ++c) merged[c] = std::max(merged[c], src[c]);
+    }
+    for (int k = 0; k < count; ++k) {
+      uint8_t* dst = &cdm_[static_cast<size_t>(members[k]) * cells];
+      if (dst != merged) std::copy(merged, merged + cells, dst);
+    }
+    // Positions: members learn each other's; with the UGV, also its last-known positions.
+    if (with_ugv) {
+      for (int k = 0; k < count; ++k) ugv_pos_[static_cast<size_t>(members[k])] = pos_[static_cast<size_t>(members[k])];
+    }
+    for (int a = 0; a < count; ++a) {
+      const int i = members[a];
+      for (int j = 0; j < n_; ++j) {
+        Pos& known = known_pos_[static_cast<size_t>(i * n_ + j)];
+        if (group_[static_cast<size_t>(j)] == g) {
+          known = pos_[static_cast<size_t>(j)];
+        } else if (with_ugv && ugv_pos_[static_cast<size_t>(j)].Valid()) {
+          known = ugv_pos_[static_cast<size_t>(j)];
+        }
+      }
+    }
+  }
+  // A failed UAV disappears from every view.
+  for (int j = 0; j < n_; ++j) {
+    if (alive_[static_cast<size_t>(j)] != 0) continue;
+    ugv_pos_[static_cast<size_t>(j)] = kNoPos;
+    for (int i = 0; i < n_; ++i) known_pos_[static_cast<size_t>(i * n_ + j)] = kNoPos;
+  }
+}
+
+void Env::ApplyFailures(bool after_move) {
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    if (alive_[u] == 0) continue;
+    const int after = fail_after_cells_[u];
+    const int at = fail_at_step_[u];
+    if ((after_move && after >= 0 && metrics_.new_cells_per_uav[u] >= after) ||
+        (at >= 0 && step_ >= at)) {
+      Fail(i);
+    }
+  }
+}
+
+void Env::Fail(int uav) {
+  const auto u = static_cast<size_t>(uav);
+  alive_[u] = 0;
+  connected_[u] = 0;
+  ++metrics_.uavs_failed;
+}
+
+float Env::CoveredFraction() const {
+  return cells_to_cover_ > 0 ? static_cast<float>(covered_count_) / static_cast<float>(cells_to_cover_) : 1.0f;
+}
+
+void Env::FinishEpisodeIfDone() {
+  const bool success = covered_count_ >= cells_to_cover_;
+  const bool all_failed = num_alive() == 0;
+  const bool truncated = !success && !all_failed && step_ >= world_->max_steps();
+  if (!(success || all_failed || truncated)) return;
+  done_ = true;
+  metrics_.success = success;
+  metrics_.all_failed = all_failed && !success;
+  metrics_.truncated = truncated;
+  metrics_.steps = step_;
+  const double dt = world_->dt_s();
+  metrics_.coverage_time_s = step_ * dt;
+  metrics_.return_leg_s = 0;
+  if (success && world_->config().rules.finish_on_edge) metrics_.return_leg_s = ReturnLegSteps() * dt;
+  metrics_.mission_time_s = metrics_.coverage_time_s + metrics_.return_leg_s;
+  metrics_.covered_cells = covered_count_;
+  metrics_.covered_fraction = CoveredFraction();
+  metrics_.overlap_area_m2 = metrics_.overlap_cells * world_->cell_area_m2();
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    metrics_.effective_coverage_m2[u] = metrics_.new_cells_per_uav[u] * world_->cell_area_m2();
+  }
+}
+
+void Env::AssignRewards() {
+  const RewardConfig& r = world_->rewards();
+  const bool last = done_;  // this step is k = K_f
+  for (UavStep& s : last_) {
+    if (!s.acted) continue;
+    double v = r.step;
+    if (s.blocked) {
+      v = (last ? r.collision_last : r.collision) + r.step;
+    } else if (s.new_cell) {
+      v += last ? r.new_cell_last : r.new_cell;
+    } else if (s.overlap) {
+      v += last ? r.overlap_last : r.overlap;
+    }
+    s.reward = static_cast<float>(v);
+  }
+}
+
+int Env::ReturnLegSteps() const {
+  // Each alive UAV flies the shortest path it knows (avoiding known obstacles) to the
+  // nearest edge cell; the leg lasts as long as the longest of them.
+  int worst = 0;
+  for (int i = 0; i < n_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    if (alive_[u] == 0) continue;
+    const uint8_t* known = cdm(i);
+    std::fill(bfs_dist_.begin(), bfs_dist_.end(), -1);
+    int head = 0;
+    int tail = 0;
+    const int start = truth_.Index(pos_[u]);
+    bfs_dist_[static_cast<size_t>(start)] = 0;
+    bfs_queue_[static_cast<size_t>(tail++)] = start;
+    int found = -1;
+    while (head < tail) {
+      const int k = bfs_queue_[static_cast<size_t>(head++)];
+      const Pos p = truth_.At(k);
+      if (truth_.IsEdge(p)) {
+        found = bfs_dist_[static_cast<size_t>(k)];
+        break;
+      }
+      for (Move m : kAllMoves) {
+        const Pos q = Apply(p, m);
+        if (!truth_.InBounds(q)) continue;
+        const int kq = truth_.Index(q);
+        if (known[kq] == kObstacle || bfs_dist_[static_cast<size_t>(kq)] >= 0) continue;
+        bfs_dist_[static_cast<size_t>(kq)] = bfs_dist_[static_cast<size_t>(k)] + 1;
+        bfs_queue_[static_cast<size_t>(tail++)] = kq;
+      }
+    }
+    worst = std::max(worst, std::max(found, 0));
+  }
+  return worst;
+}
+
+}  // namespace sert::world

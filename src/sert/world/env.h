@@ -1,0 +1,174 @@
+// The coverage environment (DESIGN.md §2; paper §3): one episode of N UAVs covering a grid
+// under a UGV's coordination. Env is cheap to copy and owns all mutable state; the rules live
+// in private functions around the public Choose/Step, which check masks and record metrics.
+//
+// A step runs in two phases. Decision: UAVs choose in index order with Choose(i, move);
+// UAV i sees the targets already chosen by UAVs j < i that it can hear (this is how the
+// paper's "target positions of other UAVs" enter the state). Resolution: Step() applies the
+// joint action simultaneously — moves into obstacles, onto the same target, or swaps are
+// blocked (the UAV hovers, a collision), a move onto a blocked UAV's cell is blocked too
+// (fixed point), moves into cells being vacated succeed. Then coverage, obstacle sensing,
+// rewards, the CDM exchange through the UGV (and peers), faults and the episode end.
+// Step() allocates nothing.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "sert/core/rng.h"
+#include "sert/world/grid_map.h"
+#include "sert/world/metrics.h"
+#include "sert/world/world.h"
+
+namespace sert::world {
+
+// What happened to one UAV in the last step.
+struct UavStep {
+  Move action = Move::kUp;
+  bool acted = false;    // alive and chose a move
+  bool blocked = false;  // hovered: collision with an obstacle or a UAV
+  bool new_cell = false;
+  bool overlap = false;
+  float reward = 0;
+};
+
+class Env {
+ public:
+  explicit Env(std::shared_ptr<const World> world);
+
+  // Starts an episode: random obstacles, starts and fault schedules flow from `seed`.
+  void Reset(uint64_t seed);
+
+  // ---- decision phase ----
+  // Legal moves of UAV i as a bit mask (bit m = Move m): off-grid moves are masked, and known
+  // obstacles when rules.mask_known_obstacles is set.
+  uint8_t LegalMask(int uav) const;
+  // Records UAV i's move for this step. Throws InputError for a masked move, a failed UAV or
+  // a second choice. UAVs may choose in any order, but observations show only targets chosen
+  // earlier.
+  void Choose(int uav, Move move);
+  // This step's chosen target of UAV j (kNoPos when not chosen yet or failed).
+  Pos PendingTarget(int uav) const { return pending_[static_cast<size_t>(uav)]; }
+
+  // ---- resolution ----
+  // Applies the chosen moves; every alive UAV must have chosen. Returns the joint reward.
+  float Step();
+  // Convenience: Choose every alive UAV in index order, then Step. `joint` has N entries.
+  float Step(std::span<const Move> joint);
+
+  // ---- state ----
+  const World& world() const { return *world_; }
+  int num_uavs() const { return n_; }
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  int step() const { return step_; }
+  bool done() const { return done_; }
+  bool success() const { return metrics_.success; }
+  bool truncated() const { return metrics_.truncated; }
+  // Terminal for bootstrapping: success or every UAV failed (truncation is not terminal).
+  bool terminal() const { return done_ && !metrics_.truncated; }
+  float endurance_left() const {
+    return 1.0f - static_cast<float>(step_) / static_cast<float>(world_->max_steps());
+  }
+
+  Pos pos(int uav) const { return pos_[static_cast<size_t>(uav)]; }
+  bool alive(int uav) const { return alive_[static_cast<size_t>(uav)] != 0; }
+  int num_alive() const;
+  bool connected(int uav) const { return connected_[static_cast<size_t>(uav)] != 0; }
+  // Whether UAV i receives what UAV j sends this step (both linked to the UGV, or peers).
+  bool Hears(int i, int j) const;
+
+  // CDM of UAV i: its own observations merged with what it heard (cells are Cell values).
+  const uint8_t* cdm(int uav) const { return &cdm_[static_cast<size_t>(uav) * cells_]; }
+  // What UAV i gathered itself, never merged (the MADQN observation).
+  const uint8_t* self_cdm(int uav) const { return &self_cdm_[static_cast<size_t>(uav) * cells_]; }
+  // The UGV's merged CDM (the global state's map).
+  const uint8_t* ugv_cdm() const { return ugv_cdm_.data(); }
+  // Where UAV i believes UAV j is (kNoPos if j failed); i's own entry is its true position.
+  Pos KnownPos(int i, int j) const { return known_pos_[static_cast<size_t>(i * n_ + j)]; }
+  // Where the UGV believes UAV j is.
+  Pos UgvKnownPos(int j) const { return ugv_pos_[static_cast<size_t>(j)]; }
+  Pos ugv_cell() const { return ugv_cell_; }
+
+  // Ground truth.
+  const GridMap& truth() const { return truth_; }
+  bool Covered(Pos p) const { return covered_[static_cast<size_t>(truth_.Index(p))] != 0; }
+  int covered_count() const { return covered_count_; }
+  const std::vector<Pos>& starts() const { return starts_; }
+  // Cells that need coverage (free and reachable from a start).
+  bool NeedsCover(int index) const { return to_cover_[static_cast<size_t>(index)] != 0; }
+
+  const UavStep& last_step(int uav) const { return last_[static_cast<size_t>(uav)]; }
+  const EpisodeMetrics& metrics() const { return metrics_; }
+  EpisodeMetrics& mutable_metrics() { return metrics_; }
+
+  // Comm-loss schedule of this episode (scripted and drawn), for tests and traces.
+  bool InLossWindow(int uav, int step) const;
+
+ private:
+  void DrawEpisodeLayout(Rng& rng);
+  void DrawFaults(Rng& rng);
+  void ComputeCellsToCover();
+  void ResolveMoves();
+  void CoverAndSense(int uav);
+  void UpdateLinks();
+  void Exchange();
+  void ApplyFailures(bool after_move);
+  void Fail(int uav);
+  void FinishEpisodeIfDone();
+  void AssignRewards();
+  int ReturnLegSteps() const;
+  float CoveredFraction() const;
+
+  std::shared_ptr<const World> world_;
+  int n_ = 0;
+  int rows_ = 0;
+  int cols_ = 0;
+  int cells_ = 0;
+
+  // Episode state.
+  GridMap truth_;
+  std::vector<Pos> starts_;
+  std::vector<uint8_t> covered_;
+  std::vector<uint8_t> to_cover_;
+  int covered_count_ = 0;
+  int step_ = 0;
+  bool done_ = false;
+  Pos ugv_cell_;
+
+  std::vector<Pos> pos_;
+  std::vector<Pos> pending_;
+  std::vector<Pos> target_;  // resolution scratch
+  std::vector<uint8_t> chose_;
+  std::vector<uint8_t> alive_;
+  std::vector<uint8_t> connected_;
+  std::vector<uint8_t> blocked_;
+  std::vector<int> group_;  // exchange group of each alive UAV (-1 failed)
+  int ugv_group_ = 0;
+  int cells_to_cover_ = 0;
+  std::vector<int> free_scratch_;
+  mutable std::vector<int> bfs_dist_;
+  mutable std::vector<int> bfs_queue_;
+  std::vector<uint8_t> cdm_;
+  std::vector<uint8_t> self_cdm_;
+  std::vector<uint8_t> ugv_cdm_;
+  std::vector<Pos> known_pos_;  // [i * N + j]
+  std::vector<Pos> ugv_pos_;
+  std::vector<UavStep> last_;
+
+  // Fault schedule of the episode.
+  struct Window {
+    int uav;
+    int start;
+    int end;
+  };
+  std::vector<Window> loss_windows_;
+  std::vector<int> fail_at_step_;      // per UAV, -1 none
+  std::vector<int> fail_after_cells_;  // per UAV, -1 none
+
+  EpisodeMetrics metrics_;
+};
+
+}  // namespace sert::world

@@ -1,0 +1,45 @@
+// Scenario presets (see presets.h).
+#include "sert/world/presets.h"
+
+#include "sert/core/error.h"
+
+namespace sert::world {
+
+const std::vector<Preset>& ScenarioPresets() {
+  static const std::vector<Preset> kPresets = {
+      {"paper-small", "1000 x 1000 m, 200 m cells, 2 UAVs, 1 random obstacle (paper 5.2)",
+       R"(
+[area]
+width_m = 1000
+height_m = 1000
+cell_m = 200
+[map]
+obstacles = 1
+[fleet]
+uavs = 2
+)"},
+      {"paper-large", "3000 x 3000 m, 200 m cells, 5 UAVs, 5 random obstacles (paper 5.6)",
+       R"(
+[area]
+width_m = 3000
+height_m = 3000
+cell_m = 200
+[map]
+obstacles = 5
+[fleet]
+uavs = 5
+)"},
+  };
+  return kPresets;
+}
+
+std::string_view FindPreset(std::string_view name) {
+  std::string known;
+  for (const auto& p : ScenarioPresets()) {
+    if (p.name == name) return p.toml;
+    known += (known.empty() ? "" : ", ") + std::string(p.name);
+  }
+  ThrowInput("unknown preset '{}' (known presets: {})", name, known);
+}
+
+}  // namespace sert::world
