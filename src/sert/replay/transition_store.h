@@ -1,0 +1,125 @@
+// Compact replay storage (DESIGN.md §4, "Storage"; paper §4.3-4.4). The buffer keeps, for
+// every step of every episode, one snapshot per UAV slot of what that UAV knew when it
+// decided — its CDM bytes, the positions it knew of, the targets it saw, its action, reward
+// and flags — and never a float observation: observations are encoded when a batch is drawn.
+// The next state of a transition is the same UAV's snapshot one step later (a step "group"
+// later); after an episode's last step a final next-only group is written. The joint
+// transition of step k (the intermediate / QMIX / VDN buffer D_shared) is the whole group k.
+//
+// The global state of a group is rebuilt from its snapshots: every UAV's true position (its
+// own entry) and the element-wise max of the group's CDMs — exactly the UGV's merged CDM
+// whenever every UAV is connected, as in training.
+//
+// Memory: cells + 4 * uavs + 8 bytes per UAV-transition, plus one final group per episode.
+// Grids are limited to 255 x 255 cells here (positions are stored as bytes).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sert/core/rng.h"
+#include "sert/world/env.h"
+#include "sert/world/observation.h"
+
+namespace sert::replay {
+
+using world::Env;
+using world::ObsKind;
+using world::Pos;
+
+// Flags of one snapshot.
+enum SnapshotFlags : uint8_t {
+  kAlive = 1,      // the UAV was alive at this step (failed UAVs are never sampled)
+  kConnected = 2,  // connected flag of the observation
+  kTerminal = 4,   // the transition ended the episode without bootstrap (success, all failed)
+  kLast = 8,       // the transition is the episode's last (terminal or truncated)
+  kFinal = 16,     // a next-only group after an episode's last step: never a transition
+  kFailed = 32,    // the UAV failed during this step: its own transition has no bootstrap
+};
+
+// Identifies one UAV-transition: group (ring slot of the step) and UAV slot.
+struct TransitionId {
+  int64_t group = 0;
+  int uav = 0;
+};
+
+class TransitionStore {
+ public:
+  // `capacity` in UAV-transitions (rounded down to whole groups of `uavs`).
+  TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind);
+
+  // ---- writing (the training loop) ----
+  // Decision phase: snapshot UAV `uav` of `env` right before env.Choose(uav, ...), so that
+  // the targets of earlier UAVs are what it saw. Failed UAVs need not be staged.
+  void Stage(const Env& env, int uav);
+  // After env.Step(): commits the staged group with each UAV's action and reward, and the
+  // episode flags. If the episode ended, also writes the final next-only group from `env`.
+  void Commit(const Env& env);
+
+  // ---- reading (samplers, learners) ----
+  int uavs() const { return uavs_; }
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  ObsKind kind() const { return kind_; }
+  int local_size() const { return world::LocalObsSize(rows_, cols_); }
+  int global_size() const { return world::GlobalObsSize(rows_, cols_, uavs_); }
+  int64_t capacity_groups() const { return capacity_groups_; }
+  // Groups that hold sampleable transitions: written, not final, next group written.
+  int64_t num_transition_groups() const;
+  int64_t num_transitions() const { return num_transition_groups() * uavs_; }
+  bool IsTransitionGroup(int64_t group) const;
+  // Uniform draws (rejection over final groups, the newest group and failed UAVs); the
+  // store must hold at least one transition.
+  int64_t SampleGroup(Rng& rng) const;
+  TransitionId SampleShared(Rng& rng) const;          // any UAV's transition
+  TransitionId SampleOwn(int uav, Rng& rng) const;    // UAV `uav`'s own transitions
+  bool Alive(int64_t group, int uav) const;
+  int Action(int64_t group, int uav) const;
+  float Reward(int64_t group, int uav) const;
+  float JointReward(int64_t group) const;  // sum over alive UAVs
+  bool Terminal(int64_t group) const;      // no bootstrap
+  // No bootstrap for UAV `uav`'s own transition: Terminal(group), or the UAV failed in it.
+  bool Terminal(int64_t group, int uav) const;
+  int64_t Next(int64_t group) const;       // the next group (ring successor)
+
+  // Encoders into caller-owned buffers (no allocation).
+  void EncodeLocal(int64_t group, int uav, float* out) const;
+  void EncodeGlobal(int64_t group, float* out) const;
+  // Legal-move mask of UAV `uav` in the snapshot: env.LegalMask(uav) when it was taken
+  // (off-grid moves masked, and known obstacles where the rules mask them).
+  uint8_t LegalMask(int64_t group, int uav) const;
+
+  // Bytes of storage per UAV-transition (excluding the final groups).
+  static int64_t BytesPerTransition(int rows, int cols, int uavs);
+
+  // Serialisation for checkpoints (exact state, so a resumed run is identical).
+  void Save(std::vector<uint8_t>& out) const;
+  void Load(const uint8_t* data, size_t size, const std::string& source);
+
+ private:
+  struct Slot;  // offsets of one snapshot's fields
+  uint8_t* Record(int64_t group, int uav);
+  const uint8_t* Record(int64_t group, int uav) const;
+  void WriteFinalGroup(const Env& env);
+  void WriteGroup(const uint8_t* group);  // at head_, keeping written_ and final_groups_
+  bool Written(int64_t group) const;
+
+  int rows_;
+  int cols_;
+  int cells_;
+  int uavs_;
+  ObsKind kind_;
+  int record_bytes_;
+  int64_t capacity_groups_;
+  std::unique_ptr<uint8_t[]> data_;  // [group][uav][record]; pages touched on first write
+  std::vector<uint8_t> staging_;     // one group
+  std::vector<uint8_t> staged_;      // per UAV: staged since the last Commit
+  int max_steps_ = 0;                // endurance in steps (from the first Stage)
+  int64_t head_ = 0;                 // next group to write
+  int64_t written_ = 0;              // groups written in total (saturates at capacity)
+  int64_t final_groups_ = 0;         // kFinal groups among the written ones
+};
+
+}  // namespace sert::replay
