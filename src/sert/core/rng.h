@@ -3,6 +3,8 @@
 // conversions, so the same seed gives the same result on every platform and standard library.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace sert {
@@ -29,6 +31,12 @@ class Rng {
   void Seed(uint64_t seed) {
     uint64_t s = seed;
     for (auto& word : s_) word = SplitMix64(s);
+  }
+
+  // The full generator state, for exact checkpoint/resume.
+  std::array<uint64_t, 4> State() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  void SetState(const std::array<uint64_t, 4>& s) {
+    for (int k = 0; k < 4; ++k) s_[k] = s[static_cast<size_t>(k)];
   }
 
   uint64_t Next() {
