@@ -92,9 +92,7 @@ void Env::Reset(uint64_t seed) {
     CoverAndSense(i);
   }
   (void)cfg;
-  ApplyFailures(/*after_move=*/false);
-  UpdateLinks();
-  Exchange();
+  ExchangeAndFail();
   metrics_.coverage_curve.push_back(CoveredFraction());
   FinishEpisodeIfDone();
 }
@@ -205,13 +203,18 @@ uint8_t Env::LegalMask(int uav) const {
   const bool mask_obstacles = world_->config().rules.mask_known_obstacles;
   const uint8_t* known = cdm(uav);
   uint8_t mask = 0;
+  uint8_t in_grid = 0;
   for (Move m : kAllMoves) {
     const Pos q = Apply(p, m);
     if (!truth_.InBounds(q)) continue;
+    const auto bit = static_cast<uint8_t>(1u << static_cast<int>(m));
+    in_grid |= bit;
     if (mask_obstacles && known[truth_.Index(q)] == kObstacle) continue;
-    mask |= static_cast<uint8_t>(1u << static_cast<int>(m));
+    mask |= bit;
   }
-  return mask;
+  // A UAV boxed in by known obstacles keeps its in-grid moves (it hovers, a collision):
+  // every alive UAV must have a move, or the step could never be taken.
+  return mask != 0 ? mask : in_grid;
 }
 
 void Env::Choose(int uav, Move move) {
@@ -290,9 +293,7 @@ float Env::Step() {
   ++step_;
   std::fill(chose_.begin(), chose_.end(), 0);
   std::fill(pending_.begin(), pending_.end(), kNoPos);
-  ApplyFailures(/*after_move=*/true);
-  UpdateLinks();
-  Exchange();
+  ExchangeAndFail();
   FinishEpisodeIfDone();
   AssignRewards();
   metrics_.steps = step_;
@@ -470,17 +471,32 @@ void Env::Exchange() {
   }
 }
 
-void Env::ApplyFailures(bool after_move) {
+void Env::ExchangeAndFail() {
+  // A UAV that fails after this step still flew it: what it saw reaches the others first
+  // (its cells stay covered in every merged CDM), then it leaves every view.
+  UpdateLinks();
+  Exchange();
+  if (ApplyFailures()) {
+    UpdateLinks();
+    Exchange();
+  }
+}
+
+bool Env::ApplyFailures() {
+  bool any = false;
+  // Both conditions hold from the start on: `at_step = 0` and `after_cells = 0` fail the UAV
+  // before its first move.
   for (int i = 0; i < n_; ++i) {
     const auto u = static_cast<size_t>(i);
     if (alive_[u] == 0) continue;
     const int after = fail_after_cells_[u];
     const int at = fail_at_step_[u];
-    if ((after_move && after >= 0 && metrics_.new_cells_per_uav[u] >= after) ||
-        (at >= 0 && step_ >= at)) {
+    if ((after >= 0 && metrics_.new_cells_per_uav[u] >= after) || (at >= 0 && step_ >= at)) {
       Fail(i);
+      any = true;
     }
   }
+  return any;
 }
 
 void Env::Fail(int uav) {
@@ -510,11 +526,16 @@ void Env::FinishEpisodeIfDone() {
   if (success && world_->config().rules.finish_on_edge) metrics_.return_leg_s = ReturnLegSteps() * dt;
   metrics_.mission_time_s = metrics_.coverage_time_s + metrics_.return_leg_s;
   metrics_.covered_cells = covered_count_;
-  metrics_.covered_fraction = CoveredFraction();
+  // In double: the float of the coverage curve would show 0.8 as 0.80000001.
+  metrics_.covered_fraction =
+      cells_to_cover_ > 0 ? static_cast<double>(covered_count_) / cells_to_cover_ : 1.0;
   metrics_.overlap_area_m2 = metrics_.overlap_cells * world_->cell_area_m2();
+  // Effective coverage (paper §3.1.3) = cells UAV i covered - its overlaps = the cells it
+  // covered first, its start cell included, so the fleet's sum is the covered area.
   for (int i = 0; i < n_; ++i) {
     const auto u = static_cast<size_t>(i);
-    metrics_.effective_coverage_m2[u] = metrics_.new_cells_per_uav[u] * world_->cell_area_m2();
+    metrics_.effective_coverage_m2[u] =
+        (metrics_.new_cells_per_uav[u] + 1) * world_->cell_area_m2();
   }
 }
 

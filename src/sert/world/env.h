@@ -43,7 +43,7 @@ class Env {
 
   // ---- decision phase ----
   // Legal moves of UAV i as a bit mask (bit m = Move m): off-grid moves are masked, and known
-  // obstacles when rules.mask_known_obstacles is set.
+  // obstacles when rules.mask_known_obstacles is set (unless that would mask every move).
   uint8_t LegalMask(int uav) const;
   // Records UAV i's move for this step. Throws InputError for a masked move, a failed UAV or
   // a second choice. UAVs may choose in any order, but observations show only targets chosen
@@ -115,7 +115,8 @@ class Env {
   void CoverAndSense(int uav);
   void UpdateLinks();
   void Exchange();
-  void ApplyFailures(bool after_move);
+  void ExchangeAndFail();
+  bool ApplyFailures();  // true when a UAV failed
   void Fail(int uav);
   void FinishEpisodeIfDone();
   void AssignRewards();

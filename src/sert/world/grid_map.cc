@@ -89,16 +89,24 @@ int ParseHeaderInt(std::string_view line, std::string_view key, std::string_view
 }
 
 GridMap ParseMovingAi(const std::vector<std::string_view>& lines, std::string_view source) {
-  if (lines.size() < 4) ThrowInput("{}: truncated MovingAI header (need type/height/width/map)", source);
+  if (lines.size() < 4) {
+    ThrowInput("{}:{}:1: truncated MovingAI header (need type/height/width/map)", source,
+               lines.size() + 1);
+  }
   if (lines[0].substr(0, 5) != "type ") {
     ThrowInput("{}:1:1: expected 'type NAME', found '{}'", source, lines[0]);
   }
   const int height = ParseHeaderInt(lines[1], "height", source, 2);
   const int width = ParseHeaderInt(lines[2], "width", source, 3);
   if (lines[3] != "map") ThrowInput("{}:4:1: expected 'map', found '{}'", source, lines[3]);
-  if (static_cast<int>(lines.size()) - 4 != height) {
-    ThrowInput("{}: header says height {} but the map has {} rows", source, height,
-               lines.size() - 4);
+  const int found_rows = static_cast<int>(lines.size()) - 4;
+  if (found_rows < height) {
+    ThrowInput("{}:{}:1: the map ends after {} rows, header says height {}", source,
+               found_rows + 5, found_rows, height);
+  }
+  if (found_rows > height) {
+    ThrowInput("{}:{}:1: extra row: header says height {} but the map has {} rows", source,
+               height + 5, height, found_rows);
   }
   GridMap map(height, width);
   for (int r = 0; r < height; ++r) {
@@ -124,12 +132,15 @@ GridMap ParseMovingAi(const std::vector<std::string_view>& lines, std::string_vi
 }
 
 GridMap ParseAscii(const std::vector<std::string_view>& lines, std::string_view source) {
-  if (lines.empty()) ThrowInput("{}: empty map", source);
+  if (lines.empty()) ThrowInput("{}:1:1: empty map", source);
   const int rows = static_cast<int>(lines.size());
   const int cols = static_cast<int>(lines[0].size());
   if (cols == 0) ThrowInput("{}:1:1: empty first row", source);
   if (rows > kMaxSide || cols > kMaxSide) {
-    ThrowInput("{}: map of {}x{} cells exceeds the maximum side {}", source, rows, cols, kMaxSide);
+    // Point at the first cell past the limit.
+    ThrowInput("{}:{}:{}: map of {}x{} cells exceeds the maximum side {}", source,
+               rows > kMaxSide ? kMaxSide + 1 : 1, rows > kMaxSide ? 1 : kMaxSide + 1, rows, cols,
+               kMaxSide);
   }
   GridMap map(rows, cols);
   std::vector<Pos> starts;

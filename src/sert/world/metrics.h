@@ -28,7 +28,7 @@ struct EpisodeMetrics {
   int collisions_obstacle = 0;
   int uavs_failed = 0;
   double joint_return = 0;  // sum over steps of R = sum_i r_i
-  std::vector<int> new_cells_per_uav;           // cells first covered by each UAV
+  std::vector<int> new_cells_per_uav;           // cells each UAV first covered by a move
   std::vector<int> overlap_per_uav;
   std::vector<double> effective_coverage_m2;    // (cover - overlap) area, paper §3.1.3
   std::vector<double> path_length_m;

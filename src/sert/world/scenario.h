@@ -15,6 +15,7 @@
 
 #include <array>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "sert/core/config.h"
@@ -101,8 +102,14 @@ struct CommsConfig {
   }
 };
 
+struct RewardConfig;
+// Returns the table of a named preset ("paper" or "shaped").
+RewardConfig RewardPreset(const std::string& name);
+
 // The reward table (paper §3.2.3, signs restored in DESIGN.md §2). `_last` applies at the
-// last step of an episode (k = K_f).
+// last step of an episode (k = K_f). A named preset supplies the table's defaults, so
+// `preset = "shaped"` alone selects the shaped table; values that differ from the preset
+// need `preset = "custom"` (ValidateScenario).
 struct RewardConfig {
   std::string preset = "paper";  // paper | shaped | custom
   double new_cell = 0.0;
@@ -116,6 +123,9 @@ struct RewardConfig {
   template <class V>
   void Visit(V& v) {
     v.Choice("preset", preset, "reward preset", {"paper", "shaped", "custom"});
+    if constexpr (std::is_same_v<V, config::Reader>) {
+      if (preset != "custom") *this = RewardPreset(preset);
+    }
     v.Field("new_cell", new_cell, "entering an uncovered cell");
     v.Field("new_cell_last", new_cell_last, "entering an uncovered cell at k = K_f");
     v.Field("overlap", overlap, "entering an already covered cell");
@@ -125,9 +135,6 @@ struct RewardConfig {
     v.Field("step", step, "added every step to each UAV");
   }
 };
-
-// Returns the table of a named preset ("paper" or "shaped").
-RewardConfig RewardPreset(const std::string& name);
 
 struct CommLossWindow {
   int uav = 0;

@@ -1,0 +1,155 @@
+// Speed of the coverage world (issue 2, "Benchmark"): UAV-steps per second with random legal
+// moves on paper-small (5 x 5, 2 UAVs) and paper-large (15 x 15, 5 UAVs), with and without
+// encoding every UAV's local observation every step, and the local encoder alone.
+// Goals on the 2-core dev machine, one thread: >= 1,000,000 UAV-steps/s without encoding on
+// 15 x 15 / 5 UAVs, and a 5 x 5 local observation encoded in <= 1 us.
+// The random numbers are drawn before timing; an episode that ends is Reset (a new seed)
+// inside the timed loop, as in training.
+#include <benchmark/benchmark.h>
+
+#include <bit>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sert/core/config.h"
+#include "sert/core/malloc_tuning.h"
+#include "sert/core/rng.h"
+#include "sert/world/env.h"
+#include "sert/world/observation.h"
+#include "sert/world/presets.h"
+#include "sert/world/world.h"
+
+namespace {
+
+using sert::world::Env;
+using sert::world::Move;
+
+std::shared_ptr<const sert::world::World> PresetWorld(const char* name) {
+  const std::string source = std::string("preset ") + name;
+  const auto cfg = sert::config::Read<sert::world::ScenarioConfig>(
+      sert::config::ParseToml(sert::world::FindPreset(name), source), source);
+  return sert::world::World::Make(cfg);
+}
+
+// Pre-drawn random numbers, cycled.
+class Draws {
+ public:
+  Draws() : values_(1 << 16) {
+    sert::Rng rng(2024);
+    for (auto& v : values_) v = static_cast<uint32_t>(rng.Next() >> 32);
+  }
+  uint32_t Next() { return values_[next_++ & (values_.size() - 1)]; }
+
+ private:
+  std::vector<uint32_t> values_;
+  size_t next_ = 0;
+};
+
+// A uniformly random legal move from a pre-drawn number: the k-th set bit of the mask.
+Move PickLegal(uint8_t mask, uint32_t r) {
+  const auto count = static_cast<uint32_t>(std::popcount(static_cast<unsigned>(mask)));
+  uint32_t k = r % count;
+  for (int m = 0; m < sert::world::kNumMoves; ++m) {
+    if ((mask & (1u << m)) == 0) continue;
+    if (k-- == 0) return static_cast<Move>(m);
+  }
+  return Move::kUp;
+}
+
+// UAV-steps per second; with `encode`, every alive UAV's local observation is encoded before
+// it chooses, as a policy would.
+void RunSteps(benchmark::State& state, const char* preset, bool encode) {
+  auto world = PresetWorld(preset);
+  Env env(world);
+  uint64_t seed = 1;
+  env.Reset(seed);
+  Draws draws;
+  std::vector<float> obs(static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols())));
+  sert::world::LocalScratch scratch;
+  int64_t uav_steps = 0;
+  int64_t episodes = 0;
+  for (auto _ : state) {
+    if (env.done()) {
+      env.Reset(++seed);
+      ++episodes;
+    }
+    for (int i = 0; i < env.num_uavs(); ++i) {
+      if (!env.alive(i)) continue;
+      if (encode) {
+        const auto view = sert::world::MakeLocalView(env, i, sert::world::ObsKind::kLocal, scratch);
+        sert::world::EncodeLocal(view, obs.data());
+        benchmark::DoNotOptimize(obs.data());
+      }
+      env.Choose(i, PickLegal(env.LegalMask(i), draws.Next()));
+      ++uav_steps;
+    }
+    benchmark::DoNotOptimize(env.Step());
+  }
+  state.counters["uav_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(uav_steps), benchmark::Counter::kIsRate);
+  state.counters["episodes"] = static_cast<double>(episodes);
+}
+
+void BM_EnvStep(benchmark::State& state, const char* preset) { RunSteps(state, preset, false); }
+void BM_EnvStepEncodeLocal(benchmark::State& state, const char* preset) {
+  RunSteps(state, preset, true);
+}
+
+// One local observation (view + encoding) of UAV 0, mid-episode.
+void BM_EncodeLocal(benchmark::State& state, const char* preset) {
+  auto world = PresetWorld(preset);
+  Env env(world);
+  env.Reset(7);
+  Draws draws;
+  for (int k = 0; k < 10 && !env.done(); ++k) {
+    for (int i = 0; i < env.num_uavs(); ++i) {
+      if (env.alive(i)) env.Choose(i, PickLegal(env.LegalMask(i), draws.Next()));
+    }
+    env.Step();
+  }
+  std::vector<float> obs(static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols())));
+  sert::world::LocalScratch scratch;
+  for (auto _ : state) {
+    const auto view = sert::world::MakeLocalView(env, 0, sert::world::ObsKind::kLocal, scratch);
+    sert::world::EncodeLocal(view, obs.data());
+    benchmark::DoNotOptimize(obs.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+// The UGV's global state, for reference (QMIX / SERT-DQN's intermediate network input).
+void BM_EncodeGlobal(benchmark::State& state, const char* preset) {
+  auto world = PresetWorld(preset);
+  Env env(world);
+  env.Reset(7);
+  std::vector<float> obs(static_cast<size_t>(
+      sert::world::GlobalObsSize(world->rows(), world->cols(), world->num_uavs())));
+  sert::world::Pos positions[sert::world::kMaxUavs];
+  for (auto _ : state) {
+    sert::world::EncodeGlobal(sert::world::MakeGlobalView(env, positions), obs.data());
+    benchmark::DoNotOptimize(obs.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+// paper-small: 5 x 5, 2 UAVs, 1 obstacle; paper-large: 15 x 15, 5 UAVs, 5 obstacles.
+BENCHMARK_CAPTURE(BM_EnvStep, paper_small_5x5_2uav, "paper-small");
+BENCHMARK_CAPTURE(BM_EnvStep, paper_large_15x15_5uav, "paper-large");
+BENCHMARK_CAPTURE(BM_EnvStepEncodeLocal, paper_small_5x5_2uav, "paper-small");
+BENCHMARK_CAPTURE(BM_EnvStepEncodeLocal, paper_large_15x15_5uav, "paper-large");
+BENCHMARK_CAPTURE(BM_EncodeLocal, 5x5, "paper-small");
+BENCHMARK_CAPTURE(BM_EncodeLocal, 15x15, "paper-large");
+BENCHMARK_CAPTURE(BM_EncodeGlobal, 5x5_2uav, "paper-small");
+BENCHMARK_CAPTURE(BM_EncodeGlobal, 15x15_5uav, "paper-large");
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sert::SetMallocTunables();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,228 @@
+// Observation encoders of DESIGN.md §3: the local layout on hand-built views, the views the
+// Env gives (earlier targets, MADQN's local-only variant) and the global state.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "sert/world/observation.h"
+#include "test_util.h"
+
+namespace sert::world {
+namespace {
+
+using namespace test;  // NOLINT
+
+constexpr float kSentinel = -7.0f;
+
+// Encodes into a buffer pre-filled with garbage plus one sentinel past the end.
+std::vector<float> Local(const LocalView& v) {
+  const int size = LocalObsSize(v.rows, v.cols);
+  std::vector<float> out(static_cast<size_t>(size) + 1, kSentinel);
+  EncodeLocal(v, out.data());
+  EXPECT_EQ(out.back(), kSentinel) << "wrote past the end";
+  out.pop_back();
+  return out;
+}
+
+std::vector<float> Global(const GlobalView& g) {
+  const int size = GlobalObsSize(g.rows, g.cols, g.uavs);
+  std::vector<float> out(static_cast<size_t>(size) + 1, kSentinel);
+  EncodeGlobal(g, out.data());
+  EXPECT_EQ(out.back(), kSentinel) << "wrote past the end";
+  out.pop_back();
+  return out;
+}
+
+// Plane `k` of an observation over `cells` cells.
+std::vector<float> Plane(const std::vector<float>& obs, int k, int cells) {
+  return {obs.begin() + k * cells, obs.begin() + (k + 1) * cells};
+}
+
+TEST(Observation, Sizes) {
+  EXPECT_EQ(LocalObsSize(5, 5), 127);
+  EXPECT_EQ(LocalObsSize(15, 15), 1127);
+  EXPECT_EQ(LocalObsSize(2, 3), 32);
+  EXPECT_EQ(GlobalObsSize(5, 5, 2), 101);
+  EXPECT_EQ(GlobalObsSize(15, 15, 5), 1576);
+  EXPECT_EQ(GlobalObsSize(1, 3, 2), 13);
+}
+
+TEST(Observation, LocalLayoutOnAHandBuiltView) {
+  const uint8_t cdm[6] = {kFree, kCov, kObs, kCov, kFree, kObs};
+  const Pos others[3] = {P(1, 2), P(1, 2), P(0, 0)};
+  const Pos targets[1] = {P(0, 0)};
+  LocalView v;
+  v.rows = 2;
+  v.cols = 3;
+  v.cdm = cdm;
+  v.self = P(0, 1);
+  v.others = others;
+  v.num_others = 3;
+  v.targets = targets;
+  v.num_targets = 1;
+  v.endurance_left = 0.25f;
+  v.connected = false;
+  const std::vector<float> expected = {
+      0, 1, 0, 0, 0, 0,  // own position
+      1, 0, 0, 0, 0, 2,  // others, a count per cell
+      1, 0, 0, 0, 0, 0,  // earlier targets
+      0, 1, 0, 1, 0, 0,  // covered
+      0, 0, 1, 0, 0, 1,  // obstacles
+      0.25f, 0,          // endurance left, connected
+  };
+  EXPECT_EQ(Local(v), expected);
+  v.connected = true;
+  v.num_others = 0;
+  v.num_targets = 0;
+  const auto obs = Local(v);
+  EXPECT_EQ(obs[31], 1.0f);
+  EXPECT_EQ(Plane(obs, 1, 6), std::vector<float>(6, 0.0f));
+  EXPECT_EQ(Plane(obs, 2, 6), std::vector<float>(6, 0.0f));
+}
+
+TEST(Observation, GlobalLayoutOnAHandBuiltView) {
+  const uint8_t cdm[3] = {kCov, kFree, kObs};
+  const Pos positions[2] = {P(0, 2), kNoPos};
+  GlobalView g;
+  g.rows = 1;
+  g.cols = 3;
+  g.uavs = 2;
+  g.cdm = cdm;
+  g.positions = positions;
+  g.endurance_left = 0.5f;
+  EXPECT_EQ(Global(g), std::vector<float>({0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5f}));
+}
+
+TEST(Observation, EarlierTargetsOnlyForLowerIndices) {
+  // 3 x 3 with an obstacle in the centre, UAVs at [0,0], [0,2], [2,2]; all connected.
+  Env env = MakeEnv(AsciiScenario("...\n.#.\n...\n", {{0, 0}, {0, 2}, {2, 2}}));
+  const int cells = 9;
+  LocalScratch scratch;
+  auto view_of = [&](int uav) { return Local(MakeLocalView(env, uav, ObsKind::kLocal, scratch)); };
+
+  const auto v0 = view_of(0);
+  EXPECT_EQ(Plane(v0, 0, cells), std::vector<float>({1, 0, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(Plane(v0, 1, cells), std::vector<float>({0, 0, 1, 0, 0, 0, 0, 0, 1}));
+  EXPECT_EQ(Plane(v0, 2, cells), std::vector<float>(9, 0.0f));
+  EXPECT_EQ(Plane(v0, 3, cells), std::vector<float>({1, 0, 1, 0, 0, 0, 0, 0, 1}));
+  EXPECT_EQ(Plane(v0, 4, cells), std::vector<float>({0, 0, 0, 0, 1, 0, 0, 0, 0}));
+  EXPECT_EQ(v0[45], 1.0f);
+  EXPECT_EQ(v0[46], 1.0f);
+
+  env.Choose(0, kR);  // target [0,1]
+  EXPECT_EQ(Plane(view_of(0), 2, cells), std::vector<float>(9, 0.0f));
+  EXPECT_EQ(Plane(view_of(1), 2, cells), std::vector<float>({0, 1, 0, 0, 0, 0, 0, 0, 0}));
+  env.Choose(1, kL);  // target [0,1] too: a count of 2 for UAV 2
+  EXPECT_EQ(Plane(view_of(1), 2, cells), std::vector<float>({0, 1, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(Plane(view_of(2), 2, cells), std::vector<float>({0, 2, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(Plane(view_of(0), 2, cells), std::vector<float>(9, 0.0f));
+  env.Choose(2, kU);  // target [1,2]; seen by nobody (no UAV after it)
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(Plane(view_of(i), 2, cells)[5], 0.0f) << i;
+  env.Step();  // UAVs 0 and 1 collide at [0,1]; UAV 2 moves to [1,2]
+
+  const auto after = view_of(1);
+  EXPECT_EQ(Plane(after, 0, cells), std::vector<float>({0, 0, 1, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(Plane(after, 1, cells), std::vector<float>({1, 0, 0, 0, 0, 1, 0, 0, 0}));
+  EXPECT_EQ(Plane(after, 2, cells), std::vector<float>(9, 0.0f));
+  EXPECT_EQ(Plane(after, 3, cells), std::vector<float>({1, 0, 1, 0, 0, 1, 0, 0, 1}));
+  EXPECT_FLOAT_EQ(after[45], 1.0f - 1.0f / 180.0f);
+}
+
+TEST(Observation, LocalOnlyForMadqn) {
+  // 1 x 5: UAVs 0 and 1 are neighbours, UAV 2 is 4 cells away (sense radius 1).
+  Env env = MakeEnv(AsciiScenario(".....\n", {{0, 0}, {0, 1}, {0, 4}}));
+  const int cells = 5;
+  LocalScratch scratch;
+  auto view_of = [&](int uav, ObsKind kind) {
+    return Local(MakeLocalView(env, uav, kind, scratch));
+  };
+  const auto only0 = view_of(0, ObsKind::kLocalOnly);
+  const auto full0 = view_of(0, ObsKind::kLocal);
+  EXPECT_EQ(Plane(only0, 1, cells), std::vector<float>({0, 1, 0, 0, 0}));
+  EXPECT_EQ(Plane(full0, 1, cells), std::vector<float>({0, 1, 0, 0, 1}));
+  EXPECT_EQ(Plane(only0, 3, cells), std::vector<float>({1, 0, 0, 0, 0}));  // own CDM only
+  EXPECT_EQ(Plane(full0, 3, cells), std::vector<float>({1, 1, 0, 0, 1}));
+
+  env.Choose(0, kR);  // target [0,1] (UAV 1's cell)
+  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 2, cells),
+            std::vector<float>({0, 1, 0, 0, 0}));
+  EXPECT_EQ(Plane(view_of(2, ObsKind::kLocalOnly), 2, cells), std::vector<float>(5, 0.0f));
+  EXPECT_EQ(Plane(view_of(2, ObsKind::kLocal), 2, cells), std::vector<float>({0, 1, 0, 0, 0}));
+  env.Choose(1, kR);
+  env.Choose(2, kL);
+  env.Step();  // UAV 0 -> [0,1], UAV 1 -> [0,2], UAV 2 -> [0,3]
+  // Now UAV 1 sees both neighbours; UAV 0 sees UAV 1 only; own CDMs stay unmerged.
+  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 1, cells),
+            std::vector<float>({0, 1, 0, 1, 0}));
+  EXPECT_EQ(Plane(view_of(0, ObsKind::kLocalOnly), 1, cells),
+            std::vector<float>({0, 0, 1, 0, 0}));
+  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 3, cells),
+            std::vector<float>({0, 1, 1, 0, 0}));
+  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocal), 3, cells), std::vector<float>(5, 1.0f));
+}
+
+TEST(Observation, LocalOnlyWithRadiusTwoAndAFailedNeighbour) {
+  ScenarioConfig cfg = AsciiScenario(".....\n", {{0, 0}, {0, 2}, {0, 1}});
+  cfg.fleet.sense_radius = 2;
+  cfg.faults.failure.push_back({.uav = 2, .at_step = 0, .after_cells = -1});
+  Env env = MakeEnv(cfg);
+  LocalScratch scratch;
+  const auto v = Local(MakeLocalView(env, 0, ObsKind::kLocalOnly, scratch));
+  EXPECT_EQ(Plane(v, 1, 5), std::vector<float>({0, 0, 1, 0, 0}));  // failed UAV 2 unseen
+  const auto full = Local(MakeLocalView(env, 0, ObsKind::kLocal, scratch));
+  EXPECT_EQ(Plane(full, 1, 5), std::vector<float>({0, 0, 1, 0, 0}));
+}
+
+TEST(Observation, DisconnectedUavSeesNoTargetsAndAZeroFlag) {
+  ScenarioConfig cfg = AsciiScenario("....\n", {{0, 0}, {0, 3}});
+  cfg.faults.comm_loss.push_back({.uav = 1, .start_step = 0, .end_step = 5});
+  Env env = MakeEnv(cfg);
+  env.Choose(0, kR);
+  LocalScratch scratch;
+  const auto v = Local(MakeLocalView(env, 1, ObsKind::kLocal, scratch));
+  EXPECT_EQ(Plane(v, 1, 4), std::vector<float>(4, 0.0f));  // never heard of UAV 0
+  EXPECT_EQ(Plane(v, 2, 4), std::vector<float>(4, 0.0f));
+  EXPECT_EQ(Plane(v, 3, 4), std::vector<float>({0, 0, 0, 1}));
+  EXPECT_EQ(v[20], 1.0f);  // endurance left
+  EXPECT_EQ(v[21], 0.0f);  // connected
+}
+
+TEST(Observation, GlobalStateZeroesAFailedSlot) {
+  // 3 x 3, obstacle [2,0]; UAV 1 fails at reset.
+  ScenarioConfig cfg = AsciiScenario("...\n...\n#..\n", {{1, 0}, {1, 1}, {2, 2}});
+  cfg.faults.failure.push_back({.uav = 1, .at_step = 0, .after_cells = -1});
+  Env env = MakeEnv(cfg);
+  Pos positions[3];
+  const GlobalView g = MakeGlobalView(env, positions);
+  EXPECT_EQ(g.uavs, 3);
+  const auto obs = Global(g);
+  ASSERT_EQ(obs.size(), 46u);
+  EXPECT_EQ(Plane(obs, 0, 9), std::vector<float>({0, 0, 0, 1, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(Plane(obs, 1, 9), std::vector<float>(9, 0.0f));
+  EXPECT_EQ(Plane(obs, 2, 9), std::vector<float>({0, 0, 0, 0, 0, 0, 0, 0, 1}));
+  EXPECT_EQ(Plane(obs, 3, 9), std::vector<float>({0, 0, 0, 1, 1, 0, 0, 0, 1}));
+  EXPECT_EQ(Plane(obs, 4, 9), std::vector<float>({0, 0, 0, 0, 0, 0, 1, 0, 0}));
+  EXPECT_EQ(obs[45], 1.0f);
+  env.Choose(0, kU);
+  env.Choose(2, kL);
+  env.Step();
+  const auto next = Global(MakeGlobalView(env, positions));
+  EXPECT_EQ(Plane(next, 0, 9), std::vector<float>({1, 0, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(Plane(next, 2, 9), std::vector<float>({0, 0, 0, 0, 0, 0, 0, 1, 0}));
+  EXPECT_FLOAT_EQ(next[45], 1.0f - 1.0f / 180.0f);
+}
+
+TEST(Observation, GlobalStateUsesTheUgvsLastKnownPosition) {
+  ScenarioConfig cfg = AsciiScenario("....\n", {{0, 0}, {0, 3}});
+  cfg.faults.comm_loss.push_back({.uav = 1, .start_step = 1, .end_step = 9});
+  Env env = MakeEnv(cfg);
+  StepJoint(env, {kR, kL});
+  Pos positions[2];
+  const auto obs = Global(MakeGlobalView(env, positions));
+  EXPECT_EQ(Plane(obs, 0, 4), std::vector<float>({0, 1, 0, 0}));
+  EXPECT_EQ(Plane(obs, 1, 4), std::vector<float>({0, 0, 0, 1}));  // stale: really at [0,2]
+  EXPECT_EQ(Plane(obs, 2, 4), std::vector<float>({1, 1, 0, 1}));
+}
+
+}  // namespace
+}  // namespace sert::world
