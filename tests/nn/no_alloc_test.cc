@@ -1,0 +1,142 @@
+// The training hot path allocates nothing (STYLE.md: "All memory is allocated once; the hot
+// loop allocates nothing"). This test binary replaces malloc with a counting wrapper around
+// glibc's allocator and asserts zero calls during forward, backward, loss, Adam and target
+// updates of the primary network (dense and sparse first layer, both grid sizes) and the
+// mixers. Eigen's GEMM would allocate its packing blocks on the heap above 128 KiB; see gemm.h.
+//
+// Under AddressSanitizer the sanitizer owns malloc, so the test is compiled out there.
+#if !defined(__SANITIZE_ADDRESS__)
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+#include <vector>
+
+#include "sert/nn/adam.h"
+#include "sert/nn/loss.h"
+#include "sert/nn/mixers.h"
+#include "sert/nn/mlp.h"
+#include "test_util.h"
+
+extern "C" {
+void* __libc_malloc(size_t size);
+void* __libc_calloc(size_t n, size_t size);
+void* __libc_realloc(void* p, size_t size);
+void __libc_free(void* p);
+}
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+void Count() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+}
+}  // namespace
+
+// glibc lets a program replace malloc by defining these four (glibc manual, "Replacing
+// malloc"); memalign and friends stay glibc's, and all of them share one heap.
+extern "C" void* malloc(size_t size) {
+  Count();
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(size_t n, size_t size) {
+  Count();
+  return __libc_calloc(n, size);
+}
+extern "C" void* realloc(void* p, size_t size) {
+  Count();
+  return __libc_realloc(p, size);
+}
+extern "C" void free(void* p) { __libc_free(p); }
+
+namespace sert::nn {
+namespace {
+
+using testutil::RandomMatrix;
+using testutil::RandomPlanes;
+
+// Allocations made while f runs.
+template <typename F>
+long AllocationsDuring(F&& f) {
+  g_allocations = 0;
+  g_counting = true;
+  f();
+  g_counting = false;
+  return g_allocations.load();
+}
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  EXPECT_GE(AllocationsDuring([] {
+              std::vector<float> v(1000);
+              v[0] = 1;
+            }),
+            1);
+}
+
+void PrimaryStepAllocatesNothing(int in, SparseInput sparse, double density) {
+  const int batch = 64;
+  ParamStore online, target;
+  Mlp q(online, "q", {in, 128, 64, 4}, batch, 1, {.sparse_input = sparse});
+  Mlp q_target(target, "q", {in, 128, 64, 4}, batch, 1, {.sparse_input = sparse});
+  Adam adam(online, {.lr = 5e-4f, .max_grad_norm = 10.0f});
+  Rng rng(2);
+  const Matrix x = RandomPlanes(in, batch, density, rng);
+  const Matrix x_next = RandomPlanes(in, batch, density, rng);
+  std::vector<int32_t> actions(batch, 1);
+  std::vector<float> y(batch), taken(batch), dq(batch), next_max(batch);
+  Matrix d_out(4, batch);
+  auto step = [&] {
+    MaxOverActions(q_target.Forward(x_next), next_max);
+    for (int b = 0; b < batch; ++b) y[b] = 0.5f + 0.99f * next_max[b];
+    online.ZeroGrad();
+    GatherActions(q.Forward(x), actions, taken);
+    MseLoss(taken, y, dq);
+    ScatterActions(dq, actions, d_out);
+    q.Backward(d_out);
+    adam.Step();
+    SoftUpdate(online, target, 0.01f);
+  };
+  step();  // nothing is allocated lazily either, but the first call is not the claim
+  EXPECT_EQ(AllocationsDuring(step), 0) << "in " << in;
+  EXPECT_EQ(q.Layer(0).LastForwardSparse(), sparse != SparseInput::kOff);
+}
+
+TEST(NoAllocation, PrimaryTrainStep) {
+  PrimaryStepAllocatesNothing(125, SparseInput::kAuto, 0.1);
+  PrimaryStepAllocatesNothing(125, SparseInput::kOff, 0.1);
+  PrimaryStepAllocatesNothing(1125, SparseInput::kAuto, 0.1);
+  PrimaryStepAllocatesNothing(1125, SparseInput::kOff, 0.1);
+}
+
+TEST(NoAllocation, MixersForwardBackward) {
+  const int n = 5, s = (n + 2) * 225 + 1, batch = 64;
+  ParamStore store;
+  SertMixer sert(store, "sert", n, s, batch, 1);
+  QmixMixer qmix(store, "qmix", n, s, batch, 2);
+  VdnMixer vdn(n, s, batch);
+  Adam adam(store, {.group_lr = sert.GroupLearningRates()});
+  Rng rng(3);
+  const Matrix qs = RandomMatrix(n, batch, rng);
+  const Matrix state = RandomPlanes(s, batch, 0.1, rng);
+  const Matrix dense_state = RandomMatrix(s, batch, rng);
+  const Matrix g = RandomMatrix(1, batch, rng);
+  auto step = [&] {
+    store.ZeroGrad();
+    for (Mixer* m : std::initializer_list<Mixer*>{&sert, &qmix, &vdn}) {
+      m->Forward(qs, state);
+      m->Backward(g);
+    }
+    sert.Forward(qs, dense_state);  // the dense path of the 256-wide hypernetwork
+    sert.Backward(g);
+    sert.ComputeWeights(state);
+    adam.Step();
+  };
+  step();
+  EXPECT_EQ(AllocationsDuring(step), 0);
+}
+
+}  // namespace
+}  // namespace sert::nn
+
+#endif  // !defined(__SANITIZE_ADDRESS__)
