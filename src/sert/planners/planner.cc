@@ -1,0 +1,35 @@
+// Planner factory (see planner.h).
+#include "sert/planners/planner.h"
+
+#include "sert/core/error.h"
+#include "sert/planners/boustrophedon.h"
+#include "sert/planners/greedy.h"
+#include "sert/planners/plan_replay.h"
+#include "sert/planners/random_policy.h"
+
+namespace sert::planners {
+
+const std::vector<std::string>& PlannerNames() {
+  static const std::vector<std::string> kNames = {"greedy", "boustrophedon", "random", "plan"};
+  return kNames;
+}
+
+std::unique_ptr<world::Policy> MakePlanner(std::string_view name, const world::World& world,
+                                           const PlannerOptions& options) {
+  if (name == "plan") {
+    if (options.plan_file.empty()) ThrowInput("planner 'plan' needs a plan file (--plan FILE)");
+    return std::make_unique<PlanPolicy>(PlanPolicy::Load(options.plan_file, world.num_uavs()));
+  }
+  if (!options.plan_file.empty()) {
+    ThrowInput("a plan file ({}) is only read by planner 'plan', not '{}'", options.plan_file,
+               name);
+  }
+  if (name == "greedy") return std::make_unique<GreedyPolicy>();
+  if (name == "boustrophedon") return std::make_unique<BoustrophedonPolicy>();
+  if (name == "random") return std::make_unique<RandomPolicy>();
+  std::string known;
+  for (const auto& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
+  ThrowInput("unknown planner '{}' (known planners: {})", name, known);
+}
+
+}  // namespace sert::planners

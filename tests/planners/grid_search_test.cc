@@ -1,0 +1,80 @@
+// BFS distances, multi-source search and deterministic path extraction.
+#include "sert/planners/grid_search.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "sert/world/grid_map.h"
+
+namespace sert::planners {
+namespace {
+
+using world::ParseMap;
+
+Pos P(int r, int c) { return {static_cast<int16_t>(r), static_cast<int16_t>(c)}; }
+
+TEST(GridSearch, DistancesAroundObstacles) {
+  const GridMap map = ParseMap("...\n.#.\n...\n", "ring");
+  const std::vector<Pos> src = {P(0, 0)};
+  const auto d = BfsDistances(map, src);
+  EXPECT_EQ(d[static_cast<size_t>(map.Index(P(2, 2)))], 4);
+  EXPECT_EQ(d[static_cast<size_t>(map.Index(P(1, 1)))], kUnreached);
+  EXPECT_EQ(d[static_cast<size_t>(map.Index(P(0, 2)))], 2);
+}
+
+TEST(GridSearch, SeveralSourcesTakeTheNearest) {
+  const GridMap map = ParseMap(".......\n", "row");
+  GridBfs bfs(map.rows(), map.cols());
+  const std::vector<Pos> src = {P(0, 0), P(0, 6)};
+  bfs.Run(src, FreeCells(map));
+  EXPECT_EQ(bfs.dist(P(0, 3)), 3);
+  EXPECT_EQ(bfs.dist(P(0, 5)), 1);
+  EXPECT_EQ(bfs.SourceOf(map.Index(P(0, 5))), P(0, 6));
+  // The tie at column 3 goes to the first source.
+  EXPECT_EQ(bfs.SourceOf(map.Index(P(0, 3))), P(0, 0));
+  EXPECT_EQ(bfs.max_dist(), 3);
+  EXPECT_EQ(bfs.num_reached(), 7);
+}
+
+TEST(GridSearch, PathsBreakTiesInMoveOrder) {
+  // From (0,0) to (1,1): down-then-right and right-then-down are equally short; (1,0) is
+  // reached first because `down` precedes `right`.
+  const GridMap map = ParseMap("..\n..\n", "square");
+  const auto path = ShortestPath(map, P(0, 0), P(1, 1));
+  ASSERT_TRUE(path.has_value());
+  EXPECT_EQ(*path, (std::vector<Move>{Move::kDown, Move::kRight}));
+  EXPECT_TRUE(ShortestPath(map, P(1, 1), P(1, 1))->empty());
+}
+
+TEST(GridSearch, PathAroundWallAndUnreachable) {
+  const GridMap map = ParseMap("...\n##.\n...\n", "detour");
+  const auto path = ShortestPath(map, P(2, 0), P(0, 0));
+  ASSERT_TRUE(path.has_value());
+  EXPECT_EQ(*path, (std::vector<Move>{Move::kRight, Move::kRight, Move::kUp, Move::kUp, Move::kLeft,
+                                      Move::kLeft}));
+  const GridMap split = ParseMap(".#.\n", "split");
+  EXPECT_FALSE(ShortestPath(split, P(0, 0), P(0, 2)).has_value());
+}
+
+TEST(GridSearch, EdgePredicateRestrictsOnlyTheGivenSteps) {
+  // Forbid the first step right from (0,0): (0,1) is then reached through (1,0) and (1,1).
+  const GridMap map = ParseMap("..\n..\n", "square");
+  GridBfs bfs(2, 2);
+  const int start = map.Index(P(0, 0));
+  const int right = map.Index(P(0, 1));
+  bfs.Run(P(0, 0), [&](int from, int to) { return !(from == start && to == right); });
+  EXPECT_EQ(bfs.dist(P(0, 1)), 3);
+  EXPECT_EQ(bfs.FirstMove(right), Move::kDown);
+  EXPECT_FALSE(bfs.FirstMove(start).has_value());
+}
+
+TEST(GridSearch, MoveBetweenNeighbours) {
+  EXPECT_EQ(MoveBetween(P(1, 1), P(0, 1)), Move::kUp);
+  EXPECT_EQ(MoveBetween(P(1, 1), P(2, 1)), Move::kDown);
+  EXPECT_EQ(MoveBetween(P(1, 1), P(1, 0)), Move::kLeft);
+  EXPECT_EQ(MoveBetween(P(1, 1), P(1, 2)), Move::kRight);
+}
+
+}  // namespace
+}  // namespace sert::planners

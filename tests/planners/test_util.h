@@ -1,0 +1,119 @@
+// Helpers of the planner tests: worlds from presets, map texts and shared maps.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sert/core/config.h"
+#include "sert/planners/coordination.h"
+#include "sert/planners/grid_search.h"
+#include "sert/planners/rollout.h"
+#include "sert/world/env.h"
+#include "sert/world/policy.h"
+#include "sert/world/presets.h"
+#include "sert/world/scenario.h"
+#include "sert/world/world.h"
+
+namespace sert::planners::test {
+
+inline world::ScenarioConfig PresetConfig(const std::string& name) {
+  const std::string source = "preset " + name;
+  return config::Read<world::ScenarioConfig>(config::ParseToml(world::FindPreset(name), source),
+                                             source);
+}
+
+// A file with `text` in a fresh folder of the test's own.
+inline std::string WriteTempFile(const std::string& name, const std::string& text) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("sert_planners_" + std::string(info->test_suite_name()) + "_" + info->name());
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+inline std::string SharedMap(const std::string& name) {
+  return std::string(SERT_SHARED_DIR) + "/maps/" + name;
+}
+
+// A scenario on `map_file` with no random obstacles and no faults; the endurance is long
+// enough for any planner that makes progress.
+inline world::ScenarioConfig MapScenario(const std::string& map_file, int uavs) {
+  world::ScenarioConfig cfg;
+  cfg.map.file = map_file;
+  cfg.map.obstacles = 0;
+  cfg.fleet.uavs = uavs;
+  cfg.fleet.endurance_s = 1e7;
+  return cfg;
+}
+
+// Whether every free cell of `map` is reachable from every other.
+inline bool Connected(const world::GridMap& map) {
+  for (int k = 0; k < map.size(); ++k) {
+    if (map.BlockedAt(k)) continue;
+    GridBfs bfs(map.rows(), map.cols());
+    bfs.Run(map.At(k), FreeCells(map));
+    return bfs.num_reached() == map.CountFree();
+  }
+  return true;
+}
+
+// Whether two starts are dead ends with the same single exit. The environment has no "stay"
+// action and blocks two UAVs moving onto the same cell, so both are forced onto the exit and
+// blocked at every step: no planner can cover the rest (an impossible episode, not a
+// planner failure).
+inline bool StartsTrapped(const world::GridMap& truth, const std::vector<world::Pos>& starts) {
+  std::vector<uint8_t> cells(static_cast<size_t>(truth.size()), 0);
+  for (int k = 0; k < truth.size(); ++k) {
+    if (truth.BlockedAt(k))
+      cells[static_cast<size_t>(k)] = static_cast<uint8_t>(world::Cell::kObstacle);
+  }
+  for (size_t i = 0; i < starts.size(); ++i) {
+    const world::Pos a = DeadEndExit(truth, cells.data(), starts[i]);
+    if (!a.Valid()) continue;
+    for (size_t j = i + 1; j < starts.size(); ++j) {
+      if (DeadEndExit(truth, cells.data(), starts[j]) == a) return true;
+    }
+  }
+  return false;
+}
+
+// A random-obstacle scenario on an open area of rows x cols cells, without faults.
+inline world::ScenarioConfig RandomScenario(int rows, int cols, int obstacles, int uavs) {
+  world::ScenarioConfig cfg;
+  cfg.area.width_m = 200.0 * cols;
+  cfg.area.height_m = 200.0 * rows;
+  cfg.map.obstacles = obstacles;
+  cfg.fleet.uavs = uavs;
+  cfg.fleet.endurance_s = 1e5;
+  return cfg;
+}
+
+// Runs `episodes` episodes of `policy` on `cfg` and expects full coverage in every episode
+// whose map is connected and whose starts are not trapped (random obstacles can cut the map
+// or trap two starts; those episodes are impossible or off the subject). Returns the number
+// of episodes checked.
+inline int ExpectCoverageOnConnectedMaps(world::Policy& policy, const world::ScenarioConfig& cfg,
+                                         int episodes, uint64_t run_seed) {
+  world::Env env(world::World::Make(cfg));
+  int checked = 0;
+  for (int k = 0; k < episodes; ++k) {
+    const EpisodeMetrics m = RunEpisode(env, policy, EpisodeSeed(run_seed, k));
+    if (!Connected(env.truth()) || StartsTrapped(env.truth(), env.starts())) continue;
+    ++checked;
+    EXPECT_TRUE(m.success) << policy.Name() << " episode " << k << ": covered " << m.covered_cells
+                           << " of " << m.cells_to_cover << " in " << m.steps << " steps on\n"
+                           << env.truth().ToAscii();
+    if (!m.success) break;
+  }
+  return checked;
+}
+
+}  // namespace sert::planners::test
