@@ -1,0 +1,94 @@
+// `sert train`: trains a learner (SERT-DQN, MADQN, QMIX or VDN) on a scenario and writes a
+// run directory (train/trainer.h): the resolved config, the learning curve, periodic atomic
+// checkpoints and the final model. `--resume RUN_DIR` continues from the last checkpoint
+// and ends with exactly the result of an uninterrupted run.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "scenario_loading.h"
+#include "sert/core/error.h"
+#include "sert/train/trainer.h"
+
+namespace sert::cli {
+
+namespace {
+
+struct TrainArgs {
+  ScenarioArgs scenario;  // --config is the scenario file slot
+  std::string algo;
+  int episodes = 0;
+  int64_t seed = -1;
+  int threads = 0;
+  std::string out_dir;
+  std::string resume_dir;
+};
+
+void PrintOutcome(const train::TrainOutcome& o, const std::string& run_dir) {
+  fmt::print("  episodes            {}{}\n", o.episodes_done, o.finished ? "" : " (stopped)");
+  fmt::print("  wall time           {:.1f} s\n", o.wall_s);
+  fmt::print("  success (last 100)  {:.1f} %\n", 100.0 * o.success_rate_last100);
+  fmt::print("  run directory       {}\n", run_dir);
+}
+
+void RunTrain(const TrainArgs& args) {
+  if (!args.resume_dir.empty()) {
+    if (!args.out_dir.empty() || !args.scenario.scenario_file.empty() ||
+        !args.scenario.preset.empty() || !args.scenario.overrides.empty()) {
+      ThrowInput("--resume takes the run directory alone (its config is fixed)");
+    }
+    fmt::print("resuming {}\n", args.resume_dir);
+    PrintOutcome(train::Resume(args.resume_dir), args.resume_dir);
+    return;
+  }
+  if (args.out_dir.empty()) ThrowInput("sert train needs --out RUN_DIR (or --resume RUN_DIR)");
+  if (args.scenario.scenario_file.empty() && args.scenario.preset.empty()) {
+    ThrowInput("sert train needs --config FILE or --preset NAME");
+  }
+  ScenarioArgs sa = args.scenario;
+  // Command-line shortcuts are overrides like any other, so they land in the saved config.
+  if (!args.algo.empty()) sa.overrides.push_back("learner.algo=\"" + args.algo + "\"");
+  if (args.episodes > 0) sa.overrides.push_back(fmt::format("train.episodes={}", args.episodes));
+  if (args.seed >= 0) sa.overrides.push_back(fmt::format("train.seed={}", args.seed));
+  if (args.threads > 0) sa.overrides.push_back(fmt::format("train.threads={}", args.threads));
+  const ConfigSource src = LoadConfigSource(sa);
+  const auto cfg = ReadConfig<train::RunConfig>(src);
+  BuildScenario(src, cfg.scenario);  // validates the scenario against its map up front
+  fmt::print("training {} on {} for {} episodes (seed {})\n", cfg.learner.algo, src.name,
+             cfg.train.episodes, cfg.train.seed);
+  PrintOutcome(train::Train(cfg, src.base_dir, args.out_dir), args.out_dir);
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app) {
+  auto args = std::make_shared<TrainArgs>();
+  auto* cmd = app.add_subcommand("train", "train a learner and write a run directory");
+  auto* config = cmd->add_option("--config", args->scenario.scenario_file,
+                                 "run config (TOML: scenario tables, [learner], [replay], [train])")
+                     ->type_name("FILE");
+  auto* preset = cmd->add_option("--preset", args->scenario.preset, "built-in preset")
+                     ->type_name("NAME");
+  config->excludes(preset);
+  cmd->add_option("--map", args->scenario.map_file, "map file (sets map.file)")->type_name("FILE");
+  cmd->add_option("--set", args->scenario.overrides, "override any config key: key=value")
+      ->type_name("KEY=VALUE");
+  cmd->add_option("--algo", args->algo, "sert-dqn|madqn|qmix|vdn (sets learner.algo)")
+      ->check(CLI::IsMember({"sert-dqn", "madqn", "qmix", "vdn"}));
+  cmd->add_option("--episodes", args->episodes, "training episodes (sets train.episodes)")
+      ->check(CLI::Range(1, 1'000'000'000));
+  cmd->add_option("--seed", args->seed, "run seed (sets train.seed)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", args->threads, "worker threads (sets train.threads)")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--out", args->out_dir, "new run directory")->type_name("RUN_DIR");
+  cmd->add_option("--resume", args->resume_dir, "continue the run in RUN_DIR")
+      ->type_name("RUN_DIR");
+  cmd->callback([args] { RunTrain(*args); });
+}
+
+}  // namespace sert::cli

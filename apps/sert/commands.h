@@ -1,0 +1,18 @@
+// The subcommands of `sert`, one file each. Add* registers a subcommand on the root app; its
+// callback runs the command and throws InputError for bad input (main turns that into one
+// line on stderr and exit code 2).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string_view>
+
+namespace sert::cli {
+
+inline constexpr std::string_view kVersion = "0.1.0";
+
+void AddSimulateCommand(CLI::App& app);  // cmd_simulate.cc
+void AddMapCommand(CLI::App& app);       // cmd_map.cc
+void AddTrainCommand(CLI::App& app);     // cmd_train.cc
+void AddEvalCommand(CLI::App& app);      // cmd_eval.cc
+
+}  // namespace sert::cli

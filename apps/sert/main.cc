@@ -1,0 +1,64 @@
+// `sert`: the command line of SERT. main sets the malloc tunables, registers the
+// subcommands and maps errors to exit codes: bad input (sert::InputError, a command-line
+// parse error) prints one line `sert: error: ...` and exits 2; a diverged training (NaN or
+// Inf in a loss) exits 3; any other failure exits 1.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "commands.h"
+#include "sert/core/error.h"
+#include "sert/core/malloc_tuning.h"
+
+namespace {
+
+int Fail(int code, std::string message) {
+  for (char& c : message) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  std::fprintf(stderr, "sert: error: %s\n", message.c_str());
+  return code;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"SERT: fault-tolerant multi-agent coverage path planning (UAV-UGV)", "sert"};
+  app.set_version_flag("--version", "sert " + std::string(sert::cli::kVersion));
+  sert::cli::AddSimulateCommand(app);
+  sert::cli::AddTrainCommand(app);
+  sert::cli::AddEvalCommand(app);
+  sert::cli::AddMapCommand(app);
+  try {
+    app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {
+      std::string names;
+      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      }
+      return Fail(2, "give a command: " + names + " (see sert --help)");
+    }
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --version
+  } catch (const CLI::ParseError& e) {
+    return Fail(2, std::string(e.what()) + " (see --help)");
+  } catch (const sert::InputError& e) {
+    return Fail(2, e.what());
+  } catch (const sert::NumericError& e) {
+    return Fail(3, e.what());
+  } catch (const std::exception& e) {
+    return Fail(1, e.what());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sert::SetMallocTunables();
+  try {
+    return Main(argc, argv);
+  } catch (...) {
+    std::fputs("sert: error: unexpected failure\n", stderr);
+    return 1;
+  }
+}

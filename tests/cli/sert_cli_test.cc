@@ -1,0 +1,221 @@
+// The `sert` command line, run as a process: simulate's outputs, the one-line errors with
+// exit code 2 for bad input, `map show`, --help and --version.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sert/core/config.h"
+#include "sert/world/scenario.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+const std::string kSert = SERT_BINARY_DIR "/apps/sert/sert";
+const std::string kMaps = SERT_SHARED_DIR "/maps";
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+class SertCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(kSert)) << kSert << " is missing: build the sert target first";
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("sert_cli_" + std::string(info->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `sert ARGS`; returns the exit code and keeps stdout and stderr.
+  int Run(const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" + kSert + "' " + args + " >'" +
+                            (dir_ / "stdout").string() + "' 2>'" + (dir_ / "stderr").string() + "'";
+    const int status = std::system(cmd.c_str());
+    out_ = Slurp(dir_ / "stdout");
+    err_ = Slurp(dir_ / "stderr");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  // Expects exit code 2 and exactly one line `sert: error: ...` on stderr.
+  void ExpectInputError(const std::string& args, const std::string& fragment) {
+    SCOPED_TRACE(args);
+    EXPECT_EQ(Run(args), 2) << err_;
+    const auto lines = Lines(err_);
+    ASSERT_EQ(lines.size(), 1u) << err_;
+    EXPECT_THAT(lines[0], StartsWith("sert: error: "));
+    EXPECT_THAT(lines[0], HasSubstr(fragment));
+  }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+
+  fs::path dir_;
+  std::string out_;
+  std::string err_;
+};
+
+TEST_F(SertCli, SimulateGreedyOnPaperSmall) {
+  ASSERT_EQ(Run("simulate --preset paper-small --planner greedy --episodes 25 --seed 3 --out out"),
+            0)
+      << err_;
+  const auto csv = Lines(Slurp(dir_ / "out/metrics.csv"));
+  ASSERT_EQ(csv.size(), 26u);  // header + one row per episode
+  EXPECT_THAT(csv[0], StartsWith("episode,seed,success,"));
+  EXPECT_THAT(csv[0], HasSubstr(",coverage_time_s,"));
+  EXPECT_THAT(csv[0], HasSubstr(",lb_steps,lb_s,lb_gap"));
+  EXPECT_THAT(csv[1], StartsWith("0,"));
+  EXPECT_THAT(csv[25], StartsWith("24,"));
+
+  const auto summary = nlohmann::json::parse(Slurp(dir_ / "out/summary.json"));
+  EXPECT_DOUBLE_EQ(summary["success_rate"].get<double>(), 1.0);
+  EXPECT_EQ(summary["episodes"].get<int>(), 25);
+  EXPECT_EQ(summary["planner"], "greedy");
+  EXPECT_EQ(summary["seed"].get<int>(), 3);
+  EXPECT_EQ(summary["scenario"], "paper-small");
+  EXPECT_EQ(summary["config"]["fleet"]["uavs"].get<int>(), 2);
+  EXPECT_GE(summary["mean_lb_gap"].get<double>(), 0.0);
+  EXPECT_GT(summary["metrics"]["coverage_time_s"]["mean"].get<double>(), 0.0);
+  EXPECT_TRUE(summary["metrics"]["coverage_time_s"].contains("std"));
+
+  // The resolved config reads back as a scenario.
+  const auto cfg = sert::config::Read<sert::world::ScenarioConfig>(
+      sert::config::ParseTomlFile((dir_ / "out/config.toml").string()), "config.toml");
+  EXPECT_EQ(cfg.fleet.uavs, 2);
+  EXPECT_EQ(cfg.map.obstacles, 1);
+
+  EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
+  EXPECT_THAT(out_, HasSubstr("coverage time"));
+  EXPECT_THAT(out_, HasSubstr("overlap cells"));
+  EXPECT_THAT(out_, HasSubstr("gap to lower bound"));
+  EXPECT_TRUE(err_.empty()) << err_;  // no progress line when stdout is not a terminal
+}
+
+TEST_F(SertCli, SetOverridesReachTheResolvedConfig) {
+  ASSERT_EQ(Run("simulate --preset paper-large --planner boustrophedon --episodes 2 --out out "
+                "--set fleet.uavs=3 --set map.obstacles=2 --set 'rewards.preset=\"shaped\"' "
+                "--set rewards.new_cell=1.0 --set rewards.step=-0.1"),
+            0)
+      << err_;
+  const auto summary = nlohmann::json::parse(Slurp(dir_ / "out/summary.json"));
+  EXPECT_EQ(summary["config"]["fleet"]["uavs"].get<int>(), 3);
+  EXPECT_EQ(summary["config"]["map"]["obstacles"].get<int>(), 2);
+  EXPECT_EQ(summary["config"]["rewards"]["preset"], "shaped");
+  EXPECT_THAT(Lines(Slurp(dir_ / "out/metrics.csv"))[0], HasSubstr("new_cells_uav2"));
+}
+
+TEST_F(SertCli, ScenarioFileWithRelativeMapAndTraceReplay) {
+  fs::create_directories(dir_ / "scen");
+  Write("scen/corridor.txt", "U....\n.#.#.\n....U\n");
+  Write("scen/s.toml", "[map]\nfile = \"corridor.txt\"\nobstacles = 0\n");
+  // Run from another folder: the map path resolves against the scenario's folder.
+  ASSERT_EQ(Run("simulate --scenario scen/s.toml --planner greedy --episodes 1 --seed 9 "
+                "--out a --trace a/trace.csv"),
+            0)
+      << err_;
+  const auto trace = Lines(Slurp(dir_ / "a/trace.csv"));
+  ASSERT_GE(trace.size(), 2u);
+  EXPECT_EQ(trace[0], "episode,step,uav,row,col,action,blocked,reward,connected,covered");
+  // The trace's step, uav and action columns are a plan that replays the same episode.
+  std::string plan = "step,uav,action\n";
+  for (size_t k = 1; k < trace.size(); ++k) {
+    std::vector<std::string> f;
+    std::stringstream ss(trace[k]);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    plan += f[1] + "," + f[2] + "," + f[5] + "\n";
+  }
+  Write("plan.csv", plan);
+  ASSERT_EQ(Run("simulate --scenario scen/s.toml --planner plan --plan plan.csv --episodes 1 "
+                "--seed 9 --out b"),
+            0)
+      << err_;
+  EXPECT_EQ(Slurp(dir_ / "a/metrics.csv"), Slurp(dir_ / "b/metrics.csv"));
+  const auto summary = nlohmann::json::parse(Slurp(dir_ / "b/summary.json"));
+  EXPECT_EQ(summary["scenario"], "s");
+  EXPECT_DOUBLE_EQ(summary["success_rate"].get<double>(), 1.0);
+}
+
+TEST_F(SertCli, BadInputIsOneLineAndExitCode2) {
+  const std::string base = "simulate --planner greedy --episodes 1 --out out ";
+  ExpectInputError(base + "--preset paper-huge", "unknown preset 'paper-huge'");
+  ExpectInputError(base + "--preset paper-small --set fleet.wings=2",
+                   "unknown key 'wings' in table [fleet]");
+  ExpectInputError(base + "--preset paper-small --set fleet.uavs=12",
+                   "fleet.uavs = 12 is out of range [1, 8]");
+  ExpectInputError(base + "--preset paper-small --set fleet.uavs", "expected key=value");
+  ExpectInputError(base + "--preset paper-small --set fleet.uavs=two", "fleet.uavs");
+  ExpectInputError(base, "--scenario FILE");
+  ExpectInputError(base + "--preset paper-small --scenario x.toml", "excludes");
+  ExpectInputError(base + "--scenario missing.toml", "missing.toml");
+  const std::string bad_map = Write("bad.map", "...\n.x.\n");
+  ExpectInputError(base + "--preset paper-small --map " + bad_map, "bad.map:2:2: unknown cell");
+  ExpectInputError("simulate --preset paper-small --planner greedy --episodes 1",
+                   "--out is required");
+  ExpectInputError("simulate --preset paper-small --episodes 1 --out out", "--planner");
+  ExpectInputError("simulate --preset paper-small --planner astar --out out", "astar");
+  ExpectInputError("simulate --preset paper-small --planner greedy --episodes 0 --out out",
+                   "--episodes");
+  ExpectInputError("simulate --preset paper-small --planner plan --out out", "--plan FILE");
+  const std::string bad_plan = Write("bad.csv", "step,uav,action\n0,0,up\n0,1,hover\n");
+  ExpectInputError("simulate --preset paper-small --planner plan --out out --plan " + bad_plan,
+                   "bad.csv:3: unknown action 'hover'");
+  ExpectInputError("map show nowhere.map", "nowhere.map");
+  ExpectInputError("", "give a command: simulate, ");
+  ExpectInputError("fly", "fly");
+  EXPECT_FALSE(fs::exists(dir_ / "out"));  // nothing written on bad input
+}
+
+TEST_F(SertCli, MapShowPrintsTheGrid) {
+  ASSERT_EQ(Run("map show " + kMaps + "/real.map"), 0) << err_;
+  const auto lines = Lines(out_);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_THAT(lines[0], HasSubstr("10 rows x 6 cols, 46 free cells"));
+  int grid_rows = 0;
+  for (const auto& line : lines) {
+    if (line.size() == 6 && line.find_first_not_of("#.U") == std::string::npos) ++grid_rows;
+  }
+  EXPECT_EQ(grid_rows, 10);
+  EXPECT_EQ(lines[1], "..##..");
+
+  Write("starts.txt", "U.#\n..U\n");
+  ASSERT_EQ(Run("map show starts.txt"), 0) << err_;
+  EXPECT_THAT(out_, HasSubstr("2 start cells"));
+  EXPECT_THAT(out_, HasSubstr("U.#\n..U\n"));
+}
+
+TEST_F(SertCli, HelpAndVersion) {
+  EXPECT_EQ(Run("--version"), 0);
+  EXPECT_THAT(out_, StartsWith("sert "));
+  EXPECT_EQ(Run("--help"), 0);
+  EXPECT_THAT(out_, HasSubstr("simulate"));
+  EXPECT_EQ(Run("simulate --help"), 0);
+  EXPECT_THAT(out_, HasSubstr("--planner"));
+  EXPECT_THAT(out_, HasSubstr("--set"));
+  EXPECT_EQ(Run("map show --help"), 0);
+  EXPECT_THAT(out_, HasSubstr("FILE"));
+}
+
+}  // namespace
