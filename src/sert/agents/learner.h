@@ -1,0 +1,71 @@
+// The learner interface of agents/ (DESIGN.md §4): one family for SERT-DQN, MADQN, QMIX and
+// VDN, built by MakeLearner from its config. A learner owns the per-UAV primary Q-networks
+// (and the mixer where the algorithm has one), their targets and optimisers; the training
+// loop (train/) owns the environment and the replay store and calls, per environment step,
+// Act for each UAV in index order and TrainStep after the store took the transition.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sert/agents/learner_config.h"
+#include "sert/core/rng.h"
+#include "sert/replay/sampler.h"
+#include "sert/replay/transition_store.h"
+#include "sert/world/env.h"
+#include "sert/world/observation.h"
+
+namespace sert::agents {
+
+using world::Env;
+using world::Move;
+
+// Losses of one training step (NaN where the algorithm has no such loss).
+struct TrainStats {
+  double primary_loss = 0;       // mean over UAVs (MADQN/SERT-DQN) or the joint TD loss
+  double intermediate_loss = 0;  // SERT-DQN's intermediate network
+  bool trained = false;
+};
+
+class Learner {
+ public:
+  virtual ~Learner() = default;
+
+  virtual const LearnerConfig& config() const = 0;
+  virtual world::ObsKind obs_kind() const = 0;
+  virtual int num_uavs() const = 0;
+
+  // Q_i(s_i, ·) of UAV `uav` in env's current decision phase (masked moves included).
+  virtual void QValues(const Env& env, int uav, std::array<float, 4>& q) = 0;
+  // ε-greedy over the legal moves (paper §4.2).
+  virtual Move Act(const Env& env, int uav, double epsilon, Rng& rng) = 0;
+
+  // One training step on `store` (SERT-DQN: primaries with the λ-blended target and the
+  // intermediate network; MADQN: independent DQNs; QMIX/VDN: the joint TD loss), then the
+  // periodic target update. `env` supplies each UAV's current state (similarity replay).
+  // Throws NumericError naming the network and step on NaN/Inf.
+  virtual TrainStats TrainStep(const replay::TransitionStore& store, const Env& env) = 0;
+  virtual long long train_steps() const = 0;
+
+  // The trained model (all online networks) as safetensors with metadata.
+  virtual void SaveModel(const std::string& path,
+                         const std::map<std::string, std::string>& metadata) const = 0;
+  // Returns the file's metadata; throws InputError on a missing, truncated or mismatched file.
+  virtual std::map<std::string, std::string> LoadModel(const std::string& path) = 0;
+  // Everything needed to resume exactly: networks, targets, Adam moments, RNG streams,
+  // counters (safetensors file + metadata).
+  virtual void SaveState(const std::string& path) const = 0;
+  virtual void LoadState(const std::string& path) = 0;
+};
+
+// Builds the learner of cfg.algo for `world`'s grid and fleet size; every initial weight and
+// random choice flows from `seed`. `threads` workers run independent updates in parallel
+// with results identical to one thread.
+std::unique_ptr<Learner> MakeLearner(const LearnerConfig& cfg, const replay::ReplayConfig& rcfg,
+                                     const world::World& world, uint64_t seed, int threads);
+
+}  // namespace sert::agents

@@ -1,0 +1,111 @@
+// Config of the learners (DESIGN.md §4; paper Table 1, §4.1-4.4). Every number of DESIGN.md
+// §4 is a default here and every choice it lists is an option:
+//   algo = "sert-dqn"  sert-dqn | madqn | qmix | vdn
+//   hidden = [128, 64]        primary MLP in -> 128 -> 64 -> 4, ReLU, linear output
+//   lr = 5e-4                 primary Adam learning rate
+//   mixer_hidden = 256        SERT hypernetwork S -> 256 -> 256 -> N (ReLU on every layer)
+//   mixer_hidden_lr = 3e-4    hypernetwork hidden layers
+//   mixer_output_lr = 8e-4    hypernetwork output layer (the paper's "mixture network")
+//   qmix_embed = 32           QMIX mixing embed; qmix_lr = 5e-4
+//   gamma = 0.99, batch_size = 64, learning_starts = 64, train_every = 1
+//   lambda = 0.6 (lambda_schedule = false: constant; true: lambda_start -> lambda_end over
+//   lambda_steps training steps); lambda_value = "joint" blends max_A Q_int^t as the paper
+//   writes it, "per_uav" blends max_A Q_int^t / N (see README: the joint value is on the
+//   scale of N UAVs' returns, which makes the paper's target diverge for N >= 2)
+//   target_update_interval = 50 training steps, tau = 0.01 (1 = hard copy)
+//   intermediate_trains_primary = false
+//   epsilon: linear 1.0 -> 0.01 over 1000 environment steps, or exponential with decay
+//   loss = "mse" (or "huber"), grad_clip = 0 (off)
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sert/core/config.h"
+
+namespace sert::agents {
+
+using config::Range;
+
+struct LearnerConfig {
+  std::string algo = "sert-dqn";
+  std::vector<int> hidden = {128, 64};
+  double lr = 5e-4;
+  int mixer_hidden = 256;
+  double mixer_hidden_lr = 3e-4;
+  double mixer_output_lr = 8e-4;
+  int qmix_embed = 32;
+  double qmix_lr = 5e-4;
+  double gamma = 0.99;
+  int batch_size = 64;
+  int learning_starts = 64;
+  int train_every = 1;
+  double lambda = 0.6;
+  bool lambda_schedule = false;
+  double lambda_start = 0.9;
+  double lambda_end = 0.4;
+  int lambda_steps = 100000;
+  std::string lambda_value = "joint";
+  int target_update_interval = 50;
+  double tau = 0.01;
+  bool intermediate_trains_primary = false;
+  std::string epsilon_schedule = "linear";
+  double epsilon_start = 1.0;
+  double epsilon_end = 0.01;
+  int epsilon_steps = 1000;
+  double epsilon_decay = 0.995;
+  std::string loss = "mse";
+  double grad_clip = 0;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Choice("algo", algo, "learner", {"sert-dqn", "madqn", "qmix", "vdn"});
+    v.Field("hidden", hidden, "primary MLP hidden sizes", Range{1, 65536});
+    v.Field("lr", lr, "primary Adam learning rate", Range{0, 1});
+    v.Field("mixer_hidden", mixer_hidden, "SERT hypernetwork width", Range{1, 65536});
+    v.Field("mixer_hidden_lr", mixer_hidden_lr, "hypernetwork hidden-layer lr", Range{0, 1});
+    v.Field("mixer_output_lr", mixer_output_lr, "hypernetwork output-layer lr", Range{0, 1});
+    v.Field("qmix_embed", qmix_embed, "QMIX mixing embed size", Range{1, 65536});
+    v.Field("qmix_lr", qmix_lr, "QMIX/VDN learning rate (agents and mixer)", Range{0, 1});
+    v.Field("gamma", gamma, "discount factor", Range{0, 1});
+    v.Field("batch_size", batch_size, "mini-batch size", Range{1, 65536});
+    v.Field("learning_starts", learning_starts, "transitions stored before training",
+            Range{1, 1e9});
+    v.Field("train_every", train_every, "environment steps per training step", Range{1, 1e6});
+    v.Field("lambda", lambda, "weight of the intermediate target (constant)", Range{0, 1});
+    v.Field("lambda_schedule", lambda_schedule, "schedule lambda linearly instead");
+    v.Field("lambda_start", lambda_start, "scheduled lambda at the start", Range{0, 1});
+    v.Field("lambda_end", lambda_end, "scheduled lambda at the end", Range{0, 1});
+    v.Field("lambda_steps", lambda_steps, "training steps of the lambda schedule",
+            Range{1, 1e12});
+    v.Choice("lambda_value", lambda_value,
+             "intermediate value in the primary target: joint (paper: max_A Q_int) or per_uav "
+             "(max_A Q_int / N, on the scale of one UAV's return)",
+             {"joint", "per_uav"});
+    v.Field("target_update_interval", target_update_interval,
+            "training steps between target updates", Range{1, 1e9});
+    v.Field("tau", tau, "soft target update rate (1 = hard copy)", Range{0, 1});
+    v.Field("intermediate_trains_primary", intermediate_trains_primary,
+            "back-propagate the intermediate loss into the primary networks");
+    v.Choice("epsilon_schedule", epsilon_schedule, "exploration schedule",
+             {"linear", "exponential"});
+    v.Field("epsilon_start", epsilon_start, "initial epsilon", Range{0, 1});
+    v.Field("epsilon_end", epsilon_end, "final epsilon", Range{0, 1});
+    v.Field("epsilon_steps", epsilon_steps, "environment steps of the linear decay",
+            Range{1, 1e12});
+    v.Field("epsilon_decay", epsilon_decay, "per-step factor of the exponential decay",
+            Range{0, 1});
+    v.Choice("loss", loss, "TD loss", {"mse", "huber"});
+    v.Field("grad_clip", grad_clip, "global gradient-norm clip (0: off)", Range{0, 1e9});
+  }
+
+  bool UsesMixer() const { return algo != "madqn"; }
+  bool JointLoss() const { return algo == "qmix" || algo == "vdn"; }
+};
+
+// Epsilon after `env_steps` environment steps.
+double EpsilonAt(const LearnerConfig& cfg, long long env_steps);
+// Lambda after `train_steps` training steps.
+double LambdaAt(const LearnerConfig& cfg, long long train_steps);
+
+}  // namespace sert::agents

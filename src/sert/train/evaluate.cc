@@ -1,0 +1,31 @@
+// See evaluate.h.
+#include "sert/train/evaluate.h"
+
+#include <filesystem>
+
+#include "sert/core/error.h"
+
+namespace sert::train {
+
+LearnedPolicy::LearnedPolicy(std::shared_ptr<agents::Learner> learner, std::string name)
+    : learner_(std::move(learner)), name_(std::move(name)) {}
+
+world::Move LearnedPolicy::Act(const world::Env& env, int uav) {
+  return learner_->Act(env, uav, /*epsilon=*/0.0, unused_rng_);
+}
+
+std::shared_ptr<agents::Learner> LoadTrainedLearner(const std::string& run_dir,
+                                                    const RunConfig& run_cfg,
+                                                    const world::World& world) {
+  const std::string model = (std::filesystem::path(run_dir) / "model.safetensors").string();
+  if (!std::filesystem::exists(model)) {
+    ThrowInput("run '{}' has no trained model ({} is missing; is training finished?)", run_dir,
+               model);
+  }
+  std::shared_ptr<agents::Learner> learner = agents::MakeLearner(
+      run_cfg.learner, run_cfg.replay, world, static_cast<uint64_t>(run_cfg.train.seed), 1);
+  learner->LoadModel(model);
+  return learner;
+}
+
+}  // namespace sert::train

@@ -1,0 +1,50 @@
+// The full config of a run (DESIGN.md §1, STYLE.md): the scenario tables of world/ plus
+// [learner], [replay] and [train]. One schema, read once, validated, then const; the
+// resolved config is saved in every run directory. Parameters of [train]:
+//   episodes = 3000 (paper §5.1), seed = 0, threads = 2 (results do not depend on it),
+//   checkpoint_every = 250 episodes, log_every = 0 (no console log; the CSV always)
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "sert/agents/learner_config.h"
+#include "sert/core/config.h"
+#include "sert/replay/sampler.h"
+#include "sert/world/scenario.h"
+
+namespace sert::train {
+
+struct TrainConfig {
+  int episodes = 3000;
+  int64_t seed = 0;
+  int threads = 2;
+  int checkpoint_every = 250;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("episodes", episodes, "training episodes", config::Range{1, 1e9});
+    v.Field("seed", seed, "run seed: every random choice flows from it", config::Range{0, 9.0e18});
+    v.Field("threads", threads, "worker threads (results are identical for any count)",
+            config::Range{1, 64});
+    v.Field("checkpoint_every", checkpoint_every, "episodes between checkpoints",
+            config::Range{1, 1e9});
+  }
+};
+
+struct RunConfig {
+  world::ScenarioConfig scenario;
+  agents::LearnerConfig learner;
+  replay::ReplayConfig replay;
+  TrainConfig train;
+
+  template <class V>
+  void Visit(V& v) {
+    scenario.Visit(v);  // the scenario's tables sit at the top level
+    v.Table("learner", learner);
+    v.Table("replay", replay);
+    v.Table("train", train);
+  }
+};
+
+}  // namespace sert::train

@@ -1,0 +1,328 @@
+// The training loop and the run directory (see trainer.h).
+#include "sert/train/trainer.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unistd.h>
+
+#include "sert/agents/learner.h"
+#include "sert/core/atomic_file.h"
+#include "sert/core/error.h"
+#include "sert/core/progress.h"
+#include "sert/core/safetensors.h"
+#include "sert/planners/lower_bound.h"
+#include "sert/planners/rollout.h"
+#include "sert/replay/transition_store.h"
+#include "sert/world/env.h"
+
+namespace sert::train {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// No wall-clock column: the curve is a pure function of the config and seed, so a resumed
+// run's curve is byte-identical to an uninterrupted one (wall time is in run.json).
+constexpr const char* kCurveHeader =
+    "episode,steps,return,coverage_time_s,overlap_cells,success,covered_fraction,lb_gap,"
+    "epsilon,primary_loss,intermediate_loss,train_steps\n";
+
+// Everything of the loop that a checkpoint must restore besides learner and replay.
+struct LoopState {
+  int episode = 0;          // episodes finished
+  long long env_steps = 0;  // environment steps taken
+  std::array<uint64_t, 4> act_rng{};
+  double wall_s = 0;
+  std::deque<int> recent_success;  // last 100 episodes
+};
+
+std::string FormatLoss(double v) { return std::isnan(v) ? "" : fmt::format("{:.6g}", v); }
+
+RunConfig Resolve(RunConfig cfg, const std::string& base_dir) {
+  // Relative map paths become absolute, so the run directory works from anywhere.
+  auto& file = cfg.scenario.map.file;
+  if (!file.empty() && fs::path(file).is_relative()) {
+    fs::path p = base_dir.empty() ? fs::path(file) : fs::path(base_dir) / file;
+    if (!fs::exists(p)) p = fs::path(file);
+    std::error_code ec;
+    const fs::path abs = fs::weakly_canonical(fs::absolute(p), ec);
+    file = ec ? p.string() : abs.string();
+  }
+  return cfg;
+}
+
+void WriteRunJson(const std::string& run_dir, const RunConfig& cfg, const world::World& w,
+                  const std::string& status, const LoopState& loop,
+                  const std::string& error = "") {
+  nlohmann::json j;
+  j["algo"] = cfg.learner.algo;
+  j["seed"] = cfg.train.seed;
+  j["episodes"] = cfg.train.episodes;
+  j["episodes_done"] = loop.episode;
+  j["env_steps"] = loop.env_steps;
+  j["uavs"] = w.num_uavs();
+  j["rows"] = w.rows();
+  j["cols"] = w.cols();
+  j["status"] = status;
+  j["wall_s"] = loop.wall_s;
+  if (!error.empty()) j["error"] = error;
+  j["config_hash"] = fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg)));
+  WriteFileAtomic(fs::path(run_dir) / "run.json", j.dump(2) + "\n");
+}
+
+class Loop {
+ public:
+  Loop(RunConfig cfg, std::string run_dir, TrainOptions options)
+      : cfg_(std::move(cfg)),
+        run_dir_(std::move(run_dir)),
+        options_(options),
+        world_(world::World::Make(cfg_.scenario)),
+        env_(world_),
+        learner_(agents::MakeLearner(cfg_.learner, cfg_.replay, *world_,
+                                     static_cast<uint64_t>(cfg_.train.seed), cfg_.train.threads)),
+        store_(world_->rows(), world_->cols(), world_->num_uavs(), cfg_.replay.capacity,
+               learner_->obs_kind()),
+        act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {}
+
+  void StartFresh() {
+    WriteFileAtomic(fs::path(run_dir_) / "config.toml", config::ToToml(cfg_));
+    curve_ = kCurveHeader;
+    WriteRunJson(run_dir_, cfg_, *world_, "running", loop_);
+  }
+
+  void LoadCheckpoint() {
+    fs::path dir = fs::path(run_dir_) / "checkpoint";
+    // A swap interrupted between its two renames leaves the previous checkpoint aside.
+    const fs::path old = fs::path(run_dir_) / "checkpoint.old";
+    if (!fs::exists(dir / "loop.json") && fs::exists(old / "loop.json")) dir = old;
+    if (!fs::exists(dir / "loop.json")) {
+      ThrowInput("run '{}' has no checkpoint to resume from (expected {})", run_dir_,
+                 (dir / "loop.json").string());
+    }
+    const std::string text = ReadFile(dir / "loop.json");
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(text);
+        loop_.episode = j.at("episode").get<int>();
+        loop_.env_steps = j.at("env_steps").get<long long>();
+        loop_.act_rng = j.at("act_rng").get<std::array<uint64_t, 4>>();
+        loop_.wall_s = j.at("wall_s").get<double>();
+        for (int s : j.at("recent_success")) loop_.recent_success.push_back(s);
+        curve_ = j.at("curve").get<std::string>();
+      } catch (const nlohmann::json::exception& e) {
+        ThrowInput("{}: malformed checkpoint loop state: {}", (dir / "loop.json").string(), e.what());
+      }
+      act_rng_.SetState(loop_.act_rng);
+      checkpoint_episode_ = loop_.episode;
+      learner_->LoadState((dir / "learner.safetensors").string());
+      const std::string replay = ReadFile(dir / "replay.bin");
+      store_.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(),
+                  (dir / "replay.bin").string());
+    }
+
+    TrainOutcome Run() {
+      const auto t0 = std::chrono::steady_clock::now();
+      const double wall_before = loop_.wall_s;
+      auto wall = [&] {
+        return wall_before +
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      };
+      const int total = cfg_.train.episodes;
+      Progress progress(fmt::format("train {}", cfg_.learner.algo), total,
+                        options_.progress && ::isatty(1) != 0);
+      const auto& lc = cfg_.learner;
+      const uint64_t seed = static_cast<uint64_t>(cfg_.train.seed);
+      int this_call = 0;
+      try {
+      while (loop_.episode < total) {
+        // ---- reset ----
+        env_.Reset(planners::EpisodeSeed(seed, loop_.episode));
+        double loss_sum = 0, int_loss_sum = 0;
+        int loss_n = 0;
+        double epsilon = agents::EpsilonAt(lc, loop_.env_steps);
+        while (!env_.done()) {
+          // ---- act: UAVs decide in index order, seeing earlier targets ----
+          epsilon = agents::EpsilonAt(lc, loop_.env_steps);
+          for (int i = 0; i < env_.num_uavs(); ++i) {
+            if (!env_.alive(i)) continue;
+            store_.Stage(env_, i);
+            env_.Choose(i, learner_->Act(env_, i, epsilon, act_rng_));
+          }
+          // ---- step and store ----
+          env_.Step();
+          store_.Commit(env_);
+          ++loop_.env_steps;
+          // ---- sample, update, sync targets (inside TrainStep) ----
+          if (store_.num_transitions() >= lc.learning_starts && loop_.env_steps % lc.train_every == 0) {
+            const agents::TrainStats s = learner_->TrainStep(store_, env_);
+            if (s.trained) {
+              loss_sum += s.primary_loss;
+              int_loss_sum += s.intermediate_loss;
+              ++loss_n;
+            }
+          }
+        }
+        // ---- log ----
+        world::EpisodeMetrics m = env_.metrics();
+        const auto lb = planners::CoverageLowerBound(env_.truth(), env_.starts(), env_.num_uavs());
+        const double lb_s = lb.steps * world_->dt_s();
+        m.lb_gap = planners::LowerBoundGap(m.coverage_time_s, lb_s);
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        curve_ += fmt::format("{},{},{:.4f},{},{},{},{:.4f},{:.4f},{:.4f},{},{},{}\n",
+                              loop_.episode, m.steps, m.joint_return, m.coverage_time_s,
+                              m.overlap_cells, m.success ? 1 : 0, m.covered_fraction, m.lb_gap,
+                              epsilon, FormatLoss(loss_n ? loss_sum / loss_n : nan),
+                              FormatLoss(loss_n && lc.algo == "sert-dqn" ? int_loss_sum / loss_n : nan),
+                              learner_->train_steps());
+        loop_.recent_success.push_back(m.success ? 1 : 0);
+        if (loop_.recent_success.size() > 100) loop_.recent_success.pop_front();
+        ++loop_.episode;
+        ++this_call;
+        progress.Update(loop_.episode, fmt::format("success {:.0f}%", 100 * SuccessRate()));
+        loop_.wall_s = wall();
+        const bool at_end = loop_.episode == total;
+        if (at_end || loop_.episode % cfg_.train.checkpoint_every == 0) Checkpoint();
+        if (options_.stop_after > 0 && this_call >= options_.stop_after && !at_end) break;
+      }
+    } catch (const NumericError& e) {
+      // Divergence: the last checkpoint stays as it was; run.json says what happened.
+      progress.Finish();
+      loop_.wall_s = wall();
+      const std::string kept =
+          checkpoint_episode_ > 0
+              ? fmt::format("the last good checkpoint (episode {}) is kept in {}",
+                            checkpoint_episode_, (fs::path(run_dir_) / "checkpoint").string())
+              : std::string("no checkpoint was written yet");
+      const std::string message =
+          fmt::format("{} (during episode {}); {}", e.what(), loop_.episode + 1, kept);
+      WriteRunJson(run_dir_, cfg_, *world_, "diverged", loop_, message);
+      throw NumericError(message);
+    }
+    progress.Finish();
+    TrainOutcome out;
+    out.episodes_done = loop_.episode;
+    out.finished = loop_.episode == total;
+    out.wall_s = loop_.wall_s;
+    out.success_rate_last100 = SuccessRate();
+    if (out.finished) {
+      std::map<std::string, std::string> meta = {
+          {"algo", cfg_.learner.algo},
+          {"config_hash", fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg_)))}};
+      learner_->SaveModel((fs::path(run_dir_) / "model.safetensors").string(), meta);
+      WriteRunJson(run_dir_, cfg_, *world_, "finished", loop_);
+    }
+    return out;
+  }
+
+ private:
+  double SuccessRate() const {
+    if (loop_.recent_success.empty()) return 0;
+    int s = 0;
+    for (int x : loop_.recent_success) s += x;
+    return static_cast<double>(s) / static_cast<double>(loop_.recent_success.size());
+  }
+
+  void CheckFiniteState(const fs::path& file, const fs::path& tmp) const {
+    const SafetensorsFile state = ReadSafetensors(file);
+    for (const auto& [name, tensor] : state.tensors) {
+      if (tensor.dtype != DType::kF32) continue;
+      for (float v : tensor.ToF32()) {
+        if (!std::isfinite(v)) {
+          std::error_code ec;
+          fs::remove_all(tmp, ec);
+          throw NumericError(fmt::format(
+              "training diverged: learner tensor '{}' holds {} after training step {}", name, v,
+              learner_->train_steps()));
+        }
+      }
+    }
+  }
+
+  // Writes the checkpoint into a fresh folder, then swaps it in, so a kill at any moment
+  // leaves the previous checkpoint or the new one, never a mix.
+  void Checkpoint() {
+    const fs::path dir = fs::path(run_dir_) / "checkpoint";
+    const fs::path tmp = fs::path(run_dir_) / "checkpoint.tmp";
+    const fs::path old = fs::path(run_dir_) / "checkpoint.old";
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    fs::create_directories(tmp);
+    learner_->SaveState((tmp / "learner.safetensors").string());
+    // A learner whose parameters went non-finite without a non-finite loss yet must not
+    // replace the last good checkpoint.
+    CheckFiniteState(tmp / "learner.safetensors", tmp);
+    std::vector<uint8_t> bytes;
+    store_.Save(bytes);
+    WriteFileAtomic(tmp / "replay.bin",
+                    std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    loop_.act_rng = act_rng_.State();
+    nlohmann::json j;
+    j["episode"] = loop_.episode;
+    j["env_steps"] = loop_.env_steps;
+    j["act_rng"] = loop_.act_rng;
+    j["wall_s"] = loop_.wall_s;
+    j["recent_success"] = std::vector<int>(loop_.recent_success.begin(), loop_.recent_success.end());
+    j["curve"] = curve_;
+    WriteFileAtomic(tmp / "loop.json", j.dump());
+    fs::remove_all(old, ec);
+    if (fs::exists(dir)) fs::rename(dir, old);
+    fs::rename(tmp, dir);
+    fs::remove_all(old, ec);
+    checkpoint_episode_ = loop_.episode;
+    WriteFileAtomic(fs::path(run_dir_) / "learning_curve.csv", curve_);
+    WriteRunJson(run_dir_, cfg_, *world_, "running", loop_);
+  }
+
+  RunConfig cfg_;
+  std::string run_dir_;
+  TrainOptions options_;
+  std::shared_ptr<const world::World> world_;
+  world::Env env_;
+  std::unique_ptr<agents::Learner> learner_;
+  replay::TransitionStore store_;
+  Rng act_rng_;
+  LoopState loop_;
+  int checkpoint_episode_ = 0;  // episodes in the checkpoint on disk (0: none yet)
+  std::string curve_;
+};
+
+}  // namespace
+
+RunConfig ReadRunConfig(const std::string& run_dir) {
+  const fs::path path = fs::path(run_dir) / "config.toml";
+  if (!fs::exists(path)) {
+    ThrowInput("'{}' is not a run directory: {} is missing", run_dir, path.string());
+  }
+  return config::Read<RunConfig>(config::ParseTomlFile(path.string()), path.string());
+}
+
+TrainOutcome Train(const RunConfig& cfg, const std::string& config_base_dir,
+                   const std::string& run_dir, const TrainOptions& options) {
+  if (fs::exists(fs::path(run_dir) / "config.toml")) {
+    ThrowInput("'{}' already holds a run; use --resume {} to continue it or choose another --out",
+               run_dir, run_dir);
+  }
+  // The saved config must read back (Resume reads it): validate it through the same reader
+  // before anything is written, so an out-of-range value fails now, not at resume time.
+  const RunConfig resolved = Resolve(cfg, config_base_dir);
+  const std::string source = (fs::path(run_dir) / "config.toml").string();
+  config::Read<RunConfig>(config::ParseToml(config::ToToml(resolved), source), source);
+  fs::create_directories(run_dir);
+  Loop loop(resolved, run_dir, options);
+  loop.StartFresh();
+  return loop.Run();
+}
+
+TrainOutcome Resume(const std::string& run_dir, const TrainOptions& options) {
+  Loop loop(ReadRunConfig(run_dir), run_dir, options);
+  loop.LoadCheckpoint();
+  return loop.Run();
+}
+
+}  // namespace sert::train

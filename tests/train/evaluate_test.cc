@@ -1,0 +1,148 @@
+// Evaluation of a trained run (train/evaluate.h): LoadTrainedLearner rebuilds the learner
+// from the run directory, LearnedPolicy rolls out its greedy policy through the planners'
+// runner (planners::RunEpisode), and a mismatched scenario or a missing model is an
+// InputError naming the file.
+#include "sert/train/evaluate.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "sert/core/error.h"
+#include "sert/planners/rollout.h"
+#include "sert/train/trainer.h"
+#include "sert/world/env.h"
+#include "sert/world/world.h"
+#include "train_test_util.h"
+
+namespace sert::train {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+using testing::TinyRun;
+
+TrainOptions Quiet(int stop_after = 0) {
+  TrainOptions o;
+  o.progress = false;
+  o.stop_after = stop_after;
+  return o;
+}
+
+// Records the moves of a policy and checks them against the legal masks.
+class CheckedPolicy : public world::Policy {
+ public:
+  explicit CheckedPolicy(world::Policy& inner) : inner_(inner) {}
+  std::string Name() const override { return inner_.Name(); }
+  void BeginEpisode(const world::Env& env, uint64_t seed) override { inner_.BeginEpisode(env, seed); }
+  world::Move Act(const world::Env& env, int uav) override {
+    const world::Move m = inner_.Act(env, uav);
+    EXPECT_TRUE((env.LegalMask(uav) >> static_cast<int>(m)) & 1);
+    moves.push_back(m);
+    return m;
+  }
+  void EndStep(const world::Env& env) override { inner_.EndStep(env); }
+  std::vector<world::Move> moves;
+
+ private:
+  world::Policy& inner_;
+};
+
+TEST(EvaluateTest, TrainedRunRollsOutThroughTheRunner) {
+  TempDir tmp;
+  for (const std::string algo : {"sert-dqn", "madqn", "qmix", "vdn"}) {
+    SCOPED_TRACE(algo);
+    RunConfig cfg = TinyRun(algo);
+    cfg.train.episodes = 2;
+    const std::string run = tmp.Sub(algo);
+    Train(cfg, "", run, Quiet());
+    const RunConfig back = ReadRunConfig(run);
+    const auto world = world::World::Make(back.scenario);
+    const auto learner = LoadTrainedLearner(run, back, *world);
+    ASSERT_NE(learner, nullptr);
+    EXPECT_EQ(learner->config().algo, algo);
+    LearnedPolicy policy(learner, algo);
+    EXPECT_EQ(policy.Name(), algo);
+    world::Env env(world);
+    CheckedPolicy a(policy);
+    std::vector<world::EpisodeMetrics> first;
+    for (int ep = 0; ep < 3; ++ep) {
+      const auto m = planners::RunEpisode(env, a, planners::EpisodeSeed(9, ep));
+      EXPECT_GT(m.steps, 0);
+      EXPECT_GE(m.covered_fraction, 0);
+      EXPECT_LE(m.covered_fraction, 1);
+      EXPECT_GT(m.lb_steps, 0);
+      first.push_back(m);
+    }
+    // The greedy policy is deterministic: a second learner loaded from the same run repeats
+    // every move.
+    const auto again = LoadTrainedLearner(run, back, *world);
+    LearnedPolicy policy2(again, algo);
+    CheckedPolicy b(policy2);
+    for (int ep = 0; ep < 3; ++ep) {
+      const auto m = planners::RunEpisode(env, b, planners::EpisodeSeed(9, ep));
+      EXPECT_EQ(m.steps, first[static_cast<size_t>(ep)].steps);
+      EXPECT_EQ(m.joint_return, first[static_cast<size_t>(ep)].joint_return);
+    }
+    EXPECT_EQ(a.moves, b.moves);
+    // LearnedPolicy is the learner's ε = 0 action.
+    env.Reset(123);
+    Rng rng(1);
+    for (int i = 0; i < env.num_uavs(); ++i) {
+      EXPECT_EQ(policy.Act(env, i), learner->Act(env, i, 0.0, rng));
+    }
+  }
+}
+
+TEST(EvaluateTest, ARunWithoutAModelIsAnInputErrorNamingTheFile) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.train.episodes = 3;
+  const std::string run = tmp.Sub("run");
+  Train(cfg, "", run, Quiet(1));  // stopped: no model yet
+  const RunConfig back = ReadRunConfig(run);
+  const auto world = world::World::Make(back.scenario);
+  try {
+    LoadTrainedLearner(run, back, *world);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("model.safetensors"), std::string::npos) << e.what();
+  }
+}
+
+TEST(EvaluateTest, AnotherGridOrFleetIsAnInputErrorNamingTheModel) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.train.episodes = 1;
+  const std::string run = tmp.Sub("run");
+  Train(cfg, "", run, Quiet());
+  const RunConfig back = ReadRunConfig(run);
+  const std::string model = (fs::path(run) / "model.safetensors").string();
+  for (int variant = 0; variant < 2; ++variant) {
+    world::ScenarioConfig sc = back.scenario;
+    if (variant == 0) {
+      sc.area.width_m = 1000;  // 5 columns
+    } else {
+      sc.fleet.uavs = 3;
+    }
+    const auto world = world::World::Make(sc);
+    try {
+      LoadTrainedLearner(run, back, *world);
+      ADD_FAILURE() << "no InputError for variant " << variant;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(model), std::string::npos) << e.what();
+    }
+  }
+  // The same grid and fleet with faults is fine: the networks' shapes match.
+  world::ScenarioConfig faulty = back.scenario;
+  faulty.faults.random_comm_loss_rate = 0.2;
+  const auto world = world::World::Make(faulty);
+  const auto learner = LoadTrainedLearner(run, back, *world);
+  LearnedPolicy policy(learner, "sert-dqn");
+  world::Env env(world);
+  CheckedPolicy checked(policy);
+  EXPECT_GT(planners::RunEpisode(env, checked, 5).steps, 0);
+}
+
+}  // namespace
+}  // namespace sert::train

@@ -1,0 +1,93 @@
+// Shared fixtures of the training-loop tests: a tiny run config (4x4 open grid, 2 UAVs, small
+// networks, short episodes) and a fresh temp folder per test.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sert/core/atomic_file.h"
+#include "sert/train/run_config.h"
+
+namespace sert::train::testing {
+
+inline RunConfig TinyRun(const std::string& algo = "sert-dqn") {
+  RunConfig c;
+  c.scenario.area.cell_m = 200;
+  c.scenario.area.width_m = 800;
+  c.scenario.area.height_m = 800;
+  c.scenario.map.obstacles = 1;
+  c.scenario.fleet.uavs = 2;
+  c.scenario.fleet.endurance_s = 250;  // 25 steps
+  c.learner.algo = algo;
+  c.learner.hidden = {16, 8};
+  c.learner.mixer_hidden = 16;
+  c.learner.qmix_embed = 8;
+  c.learner.batch_size = 8;
+  c.learner.learning_starts = 16;
+  c.learner.target_update_interval = 5;
+  c.learner.tau = 0.5;
+  c.learner.epsilon_steps = 100;
+  c.replay.capacity = 4000;
+  c.replay.candidates = 20;
+  c.train.episodes = 6;
+  c.train.seed = 3;
+  c.train.threads = 2;
+  c.train.checkpoint_every = 2;
+  return c;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    static std::atomic<int> counter{0};
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = info != nullptr ? std::string(info->test_suite_name()) + "." + info->name()
+                                       : std::string("sert");
+    for (char& c : name) {
+      if (c == '/' || c == ' ') c = '_';
+    }
+    path_ = std::filesystem::temp_directory_path() /
+            ("sert_train_" + name + "_" + std::to_string(::getpid()) + "_" +
+             std::to_string(counter++));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string Sub(const std::string& name) const { return (path_ / name).string(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::string Slurp(const std::filesystem::path& p) { return ReadFile(p); }
+
+inline std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+inline std::vector<std::string> Split(const std::string& line, char sep = ',') {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, sep)) out.push_back(field);
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
+}  // namespace sert::train::testing

@@ -1,0 +1,453 @@
+// The training loop and its run directory (issue 3, "agents and train"): the files a run
+// writes, the refusal to overwrite a run, exact resume from a checkpoint, and divergence.
+#include "sert/train/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "sert/agents/learner.h"
+#include "sert/core/config.h"
+#include "sert/core/error.h"
+#include "sert/core/safetensors.h"
+#include "sert/world/world.h"
+#include "train_test_util.h"
+
+namespace sert::train {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::Lines;
+using testing::Slurp;
+using testing::Split;
+using testing::TempDir;
+using testing::TinyRun;
+
+TrainOptions Quiet(int stop_after = 0) {
+  TrainOptions o;
+  o.progress = false;
+  o.stop_after = stop_after;
+  return o;
+}
+
+const std::vector<std::string> kCurveColumns = {
+    "episode", "steps", "return", "coverage_time_s", "overlap_cells", "success",
+    "covered_fraction", "lb_gap", "epsilon", "primary_loss", "intermediate_loss",
+    "train_steps"};
+
+TEST(TrainerTest, WritesTheRunDirectory) {
+  TempDir tmp;
+  const std::string run = tmp.Sub("run");
+  const RunConfig cfg = TinyRun("sert-dqn");
+  const TrainOutcome out = Train(cfg, "", run, Quiet());
+  EXPECT_TRUE(out.finished);
+  EXPECT_EQ(out.episodes_done, cfg.train.episodes);
+  EXPECT_GE(out.wall_s, 0);
+  EXPECT_GE(out.success_rate_last100, 0);
+  EXPECT_LE(out.success_rate_last100, 1);
+
+  const fs::path dir(run);
+  for (const char* f : {"config.toml", "run.json", "learning_curve.csv", "model.safetensors",
+                        "checkpoint/learner.safetensors", "checkpoint/replay.bin",
+                        "checkpoint/loop.json"}) {
+    EXPECT_TRUE(fs::is_regular_file(dir / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.tmp"));
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.old"));
+
+  // config.toml: the fully resolved config, re-readable and identical when re-serialised.
+  const std::string toml = Slurp(dir / "config.toml");
+  const RunConfig back = ReadRunConfig(run);
+  EXPECT_EQ(config::ToToml(back), toml);
+  EXPECT_EQ(config::ToToml(back), config::ToToml(cfg));
+  EXPECT_EQ(back.learner.algo, "sert-dqn");
+  EXPECT_EQ(back.learner.hidden, cfg.learner.hidden);
+  EXPECT_EQ(back.train.seed, cfg.train.seed);
+  EXPECT_DOUBLE_EQ(back.learner.tau, cfg.learner.tau);
+
+  // run.json
+  const auto j = nlohmann::json::parse(Slurp(dir / "run.json"));
+  EXPECT_EQ(j.at("algo"), "sert-dqn");
+  EXPECT_EQ(j.at("seed"), 3);
+  EXPECT_EQ(j.at("status"), "finished");
+  EXPECT_EQ(j.at("episodes_done"), cfg.train.episodes);
+  EXPECT_EQ(j.at("uavs"), 2);
+  EXPECT_EQ(j.at("rows"), 4);
+  EXPECT_EQ(j.at("cols"), 4);
+  EXPECT_GT(j.at("env_steps").get<long long>(), 0);
+  EXPECT_EQ(j.at("config_hash"), fmt::format("{:016x}", config::Fnv1a(toml)));
+
+  // learning_curve.csv: header + one row per episode, finite numbers.
+  const auto lines = Lines(Slurp(dir / "learning_curve.csv"));
+  ASSERT_EQ(lines.size(), static_cast<size_t>(cfg.train.episodes + 1));
+  const auto header = Split(lines[0]);
+  for (const std::string& c : kCurveColumns) {
+    EXPECT_NE(std::find(header.begin(), header.end(), c), header.end()) << c;
+  }
+  auto col = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  double prev_eps = 2;
+  long long prev_train = -1;
+  int trained_rows = 0;
+  for (size_t r = 1; r < lines.size(); ++r) {
+    const auto f = Split(lines[r]);
+    ASSERT_EQ(f.size(), header.size()) << lines[r];
+    EXPECT_EQ(f[col("episode")], std::to_string(r - 1));
+    for (size_t k = 0; k < f.size(); ++k) {
+      if (f[k].empty()) {
+        // Only the losses may be empty: before learning_starts nothing trained.
+        EXPECT_TRUE(header[k] == "primary_loss" || header[k] == "intermediate_loss")
+            << header[k] << " empty in row " << r;
+        continue;
+      }
+      const double v = std::stod(f[k]);
+      EXPECT_TRUE(std::isfinite(v)) << header[k] << " = " << f[k];
+    }
+    const double eps = std::stod(f[col("epsilon")]);
+    EXPECT_LE(eps, prev_eps);
+    EXPECT_GE(eps, cfg.learner.epsilon_end - 1e-9);
+    prev_eps = eps;
+    const long long ts = std::stoll(f[col("train_steps")]);
+    EXPECT_GE(ts, prev_train);
+    prev_train = ts;
+    const std::string success = f[col("success")];
+    EXPECT_TRUE(success == "0" || success == "1");
+    if (!f[col("primary_loss")].empty()) {
+      ++trained_rows;
+      EXPECT_FALSE(f[col("intermediate_loss")].empty()) << "SERT-DQN logs both losses";
+    }
+    EXPECT_GT(std::stoi(f[col("steps")]), 0);
+  }
+  EXPECT_GE(trained_rows, cfg.train.episodes - 1);
+  EXPECT_GT(prev_train, 0);
+
+  // The model carries the run's metadata and loads into a learner of the run's config.
+  const SafetensorsFile model = ReadSafetensors(dir / "model.safetensors");
+  EXPECT_EQ(model.metadata.at("algo"), "sert-dqn");
+  EXPECT_EQ(model.metadata.at("config_hash"), j.at("config_hash").get<std::string>());
+  const auto world = world::World::Make(back.scenario);
+  const auto learner = agents::MakeLearner(back.learner, back.replay, *world, 0, 1);
+  EXPECT_NO_THROW(learner->LoadModel((dir / "model.safetensors").string()));
+  // The checkpoint's loop state matches the run.
+  const auto loop = nlohmann::json::parse(Slurp(dir / "checkpoint/loop.json"));
+  EXPECT_EQ(loop.at("episode"), cfg.train.episodes);
+  EXPECT_EQ(loop.at("env_steps"), j.at("env_steps"));
+}
+
+TEST(TrainerTest, MadqnLogsNoIntermediateLoss) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun("madqn");
+  cfg.train.episodes = 3;
+  Train(cfg, "", tmp.Sub("run"), Quiet());
+  const auto lines = Lines(Slurp(fs::path(tmp.Sub("run")) / "learning_curve.csv"));
+  ASSERT_EQ(lines.size(), 4u);
+  const auto header = Split(lines[0]);
+  const size_t p = static_cast<size_t>(std::find(header.begin(), header.end(), "primary_loss") - header.begin());
+  const size_t q = static_cast<size_t>(std::find(header.begin(), header.end(), "intermediate_loss") - header.begin());
+  const auto last = Split(lines.back());
+  EXPECT_FALSE(last[p].empty());
+  EXPECT_TRUE(last[q].empty());
+}
+
+TEST(TrainerTest, ASecondTrainIntoTheSameDirectoryIsAnInputError) {
+  TempDir tmp;
+  const std::string run = tmp.Sub("run");
+  RunConfig cfg = TinyRun();
+  cfg.train.episodes = 1;
+  Train(cfg, "", run, Quiet());
+  const std::string before = Slurp(fs::path(run) / "learning_curve.csv");
+  try {
+    Train(cfg, "", run, Quiet());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(run), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Slurp(fs::path(run) / "learning_curve.csv"), before);  // the run is untouched
+}
+
+// Train validates the config it will save (Resume reads it back through the same schema).
+TEST(TrainerTest, AnOutOfRangeConfigIsRejectedBeforeAnythingIsWritten) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun();
+  cfg.learner.lr = 1e6;  // lr is in [0, 1]
+  const std::string run = tmp.Sub("run");
+  try {
+    Train(cfg, "", run, Quiet());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lr"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(fs::path(run) / "config.toml"));
+}
+
+TEST(TrainerTest, ResumeWithoutACheckpointIsAnInputError) {
+  TempDir tmp;
+  // Not a run directory at all.
+  EXPECT_THROW(Resume(tmp.Sub("nothing"), Quiet()), InputError);
+  fs::create_directories(tmp.Sub("empty"));
+  EXPECT_THROW(Resume(tmp.Sub("empty"), Quiet()), InputError);
+  // A run stopped before its first checkpoint.
+  RunConfig cfg = TinyRun();
+  cfg.train.episodes = 4;
+  cfg.train.checkpoint_every = 3;
+  const std::string run = tmp.Sub("run");
+  const TrainOutcome out = Train(cfg, "", run, Quiet(1));
+  EXPECT_FALSE(out.finished);
+  EXPECT_EQ(out.episodes_done, 1);
+  EXPECT_FALSE(fs::exists(fs::path(run) / "model.safetensors"));
+  try {
+    Resume(run, Quiet());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint"), std::string::npos) << e.what();
+  }
+}
+
+// THE key property: stop early, resume, and end with exactly the uninterrupted result.
+void ExpectResumeIsExact(const RunConfig& cfg, const std::vector<int>& stops) {
+  TempDir tmp;
+  const std::string straight = tmp.Sub("straight");
+  const TrainOutcome full = Train(cfg, "", straight, Quiet());
+  ASSERT_TRUE(full.finished);
+
+  const std::string split = tmp.Sub("split");
+  int expected_done = 0;
+  for (size_t k = 0; k < stops.size(); ++k) {
+    const TrainOutcome part =
+        k == 0 ? Train(cfg, "", split, Quiet(stops[k])) : Resume(split, Quiet(stops[k]));
+    // Each invocation starts from the last checkpoint and runs `stop` episodes.
+    const int start = expected_done - expected_done % cfg.train.checkpoint_every;
+    expected_done = std::min(cfg.train.episodes, (k == 0 ? 0 : start) + stops[k]);
+    EXPECT_EQ(part.episodes_done, expected_done) << "invocation " << k;
+    EXPECT_FALSE(part.finished);
+    EXPECT_FALSE(fs::exists(fs::path(split) / "model.safetensors"));
+  }
+  const TrainOutcome rest = Resume(split, Quiet());
+  EXPECT_TRUE(rest.finished);
+  EXPECT_EQ(rest.episodes_done, cfg.train.episodes);
+  EXPECT_EQ(rest.success_rate_last100, full.success_rate_last100);
+
+  const std::string curve_a = Slurp(fs::path(straight) / "learning_curve.csv");
+  const std::string curve_b = Slurp(fs::path(split) / "learning_curve.csv");
+  EXPECT_EQ(curve_b, curve_a) << cfg.learner.algo;
+  EXPECT_TRUE(Slurp(fs::path(split) / "model.safetensors") ==
+              Slurp(fs::path(straight) / "model.safetensors"))
+      << cfg.learner.algo << ": the resumed model differs";
+  EXPECT_TRUE(Slurp(fs::path(split) / "checkpoint/learner.safetensors") ==
+              Slurp(fs::path(straight) / "checkpoint/learner.safetensors"));
+  EXPECT_TRUE(Slurp(fs::path(split) / "checkpoint/replay.bin") ==
+              Slurp(fs::path(straight) / "checkpoint/replay.bin"));
+  EXPECT_EQ(Slurp(fs::path(split) / "config.toml"), Slurp(fs::path(straight) / "config.toml"));
+  auto a = nlohmann::json::parse(Slurp(fs::path(straight) / "run.json"));
+  auto b = nlohmann::json::parse(Slurp(fs::path(split) / "run.json"));
+  a.erase("wall_s");
+  b.erase("wall_s");
+  EXPECT_EQ(a, b);
+}
+
+class ResumeTest : public ::testing::TestWithParam<std::string> {};
+
+INSTANTIATE_TEST_SUITE_P(Algos, ResumeTest,
+                         ::testing::Values("sert-dqn", "madqn", "qmix", "vdn"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (char& c : n) {
+                             if (c == '-') c = '_';
+                           }
+                           return n;
+                         });
+
+TEST_P(ResumeTest, ResumedRunEqualsAnUninterruptedOne) {
+  RunConfig cfg = TinyRun(GetParam());
+  // 6 episodes, checkpoints every 2: stop after 3 (the 3rd episode is lost and redone).
+  ExpectResumeIsExact(cfg, {3});
+}
+
+TEST(ResumeTest, SeveralInterruptionsAndSchedules) {
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.train.episodes = 7;
+  cfg.train.checkpoint_every = 1;
+  cfg.learner.lambda_schedule = true;
+  cfg.learner.lambda_steps = 50;
+  cfg.learner.epsilon_schedule = "exponential";
+  cfg.learner.epsilon_decay = 0.99;
+  cfg.learner.intermediate_trains_primary = true;
+  cfg.train.threads = 1;
+  ExpectResumeIsExact(cfg, {2, 1, 3});
+}
+
+TEST(ResumeTest, ReplayWrapsAroundBeforeTheCheckpoint) {
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.replay.capacity = 64;  // 32 steps of 2 UAVs: the ring wraps within two episodes
+  cfg.train.episodes = 5;
+  cfg.train.checkpoint_every = 2;
+  ExpectResumeIsExact(cfg, {3});
+}
+
+TEST(ResumeTest, AFinishedRunResumesToTheSameResult) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun("vdn");
+  cfg.train.episodes = 2;
+  const std::string run = tmp.Sub("run");
+  Train(cfg, "", run, Quiet());
+  const std::string model = Slurp(fs::path(run) / "model.safetensors");
+  const std::string curve = Slurp(fs::path(run) / "learning_curve.csv");
+  const TrainOutcome again = Resume(run, Quiet());
+  EXPECT_TRUE(again.finished);
+  EXPECT_EQ(again.episodes_done, 2);
+  EXPECT_TRUE(Slurp(fs::path(run) / "model.safetensors") == model);
+  EXPECT_EQ(Slurp(fs::path(run) / "learning_curve.csv"), curve);
+}
+
+// The seed decides the run: same seed, same result; another seed, another one.
+TEST(TrainerTest, SeedDeterminesTheRun) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun("qmix");
+  cfg.train.episodes = 3;
+  Train(cfg, "", tmp.Sub("a"), Quiet());
+  cfg.train.threads = 1;  // the thread count does not change results
+  Train(cfg, "", tmp.Sub("b"), Quiet());
+  cfg.train.seed = 4;
+  Train(cfg, "", tmp.Sub("c"), Quiet());
+  auto model = [&](const char* r) { return Slurp(fs::path(tmp.Sub(r)) / "model.safetensors"); };
+  auto curve = [&](const char* r) { return Slurp(fs::path(tmp.Sub(r)) / "learning_curve.csv"); };
+  // The thread count is part of the config (and of its hash in the metadata), not of the
+  // result: the tensors are identical.
+  auto tensors = [&](const char* r) {
+    std::map<std::string, std::vector<float>> out;
+    for (const auto& [name, t] : ReadSafetensors(fs::path(tmp.Sub(r)) / "model.safetensors").tensors) {
+      out[name] = t.ToF32();
+    }
+    return out;
+  };
+  EXPECT_EQ(tensors("a"), tensors("b"));
+  EXPECT_EQ(curve("a"), curve("b"));
+  EXPECT_NE(tensors("a"), tensors("c"));
+  EXPECT_NE(curve("a"), curve("c"));
+  EXPECT_FALSE(model("a") == model("c"));
+}
+
+// A NaN/Inf loss stops training with a NumericError naming the network and the step; the
+// last good checkpoint stays intact and loadable.
+TEST(TrainerTest, DivergenceStopsWithNumericErrorAndKeepsTheLastGoodCheckpoint) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.scenario.fleet.endurance_s = 150;  // ≤ 15 steps: three episodes before training starts
+  cfg.learner.learning_starts = 90;
+  // Rewards of 1e20 per step: the first TD loss, (Q − 1e20)², overflows float.
+  cfg.scenario.rewards.preset = "custom";
+  cfg.scenario.rewards.step = 1e20;
+  cfg.train.episodes = 200;
+  cfg.train.checkpoint_every = 1;
+  const std::string run = tmp.Sub("run");
+  std::string message;
+  try {
+    Train(cfg, "", run, Quiet());
+    FAIL() << "training did not diverge";
+  } catch (const NumericError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("network"), std::string::npos) << message;
+  EXPECT_NE(message.find("step"), std::string::npos) << message;
+  const fs::path dir(run);
+  EXPECT_FALSE(fs::exists(dir / "model.safetensors"));
+  ASSERT_TRUE(fs::exists(dir / "checkpoint/loop.json"));
+  const auto loop = nlohmann::json::parse(Slurp(dir / "checkpoint/loop.json"));
+  const int episode = loop.at("episode").get<int>();
+  EXPECT_GE(episode, 2);  // training starts in the third episode
+  EXPECT_LT(episode, cfg.train.episodes);
+  // The checkpoint parses and holds finite parameters.
+  const SafetensorsFile state = ReadSafetensors(dir / "checkpoint/learner.safetensors");
+  for (const auto& [name, t] : state.tensors) {
+    for (float v : t.ToF32()) ASSERT_TRUE(std::isfinite(v)) << name;
+  }
+  const RunConfig back = ReadRunConfig(run);
+  const auto world = world::World::Make(back.scenario);
+  const auto learner = agents::MakeLearner(back.learner, back.replay, *world, 0, 1);
+  EXPECT_NO_THROW(learner->LoadState((dir / "checkpoint/learner.safetensors").string()));
+  // The curve holds the checkpointed episodes; run.json says what happened.
+  const auto lines = Lines(Slurp(dir / "learning_curve.csv"));
+  EXPECT_EQ(lines.size(), static_cast<size_t>(episode + 1));
+  const auto j = nlohmann::json::parse(Slurp(dir / "run.json"));
+  EXPECT_EQ(j.at("status"), "diverged");
+  EXPECT_EQ(j.at("error").get<std::string>(), message);
+  EXPECT_NE(message.find("checkpoint (episode " + std::to_string(episode) + ")"), std::string::npos)
+      << message;
+  // Resume runs from the checkpoint and diverges the same way (the run is deterministic).
+  try {
+    Resume(run, Quiet());
+    ADD_FAILURE() << "the resumed run did not diverge";
+  } catch (const NumericError& e) {
+    EXPECT_EQ(std::string(e.what()), message);
+  }
+  EXPECT_EQ(nlohmann::json::parse(Slurp(dir / "checkpoint/loop.json")).at("episode"), episode);
+}
+
+TEST(TrainerTest, ReadRunConfigNamesTheMissingFile) {
+  TempDir tmp;
+  try {
+    ReadRunConfig(tmp.Sub("none"));
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("config.toml"), std::string::npos) << e.what();
+  }
+}
+
+// A checkpoint interrupted between its two renames leaves checkpoint.old: Resume uses it.
+TEST(TrainerTest, ResumeFindsACheckpointLeftAsideByAnInterruptedSwap) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun("madqn");
+  cfg.train.episodes = 4;
+  const std::string straight = tmp.Sub("straight");
+  Train(cfg, "", straight, Quiet());
+  const std::string run = tmp.Sub("run");
+  Train(cfg, "", run, Quiet(3));  // checkpoint at 2
+  fs::rename(fs::path(run) / "checkpoint", fs::path(run) / "checkpoint.old");
+  const TrainOutcome out = Resume(run, Quiet());
+  EXPECT_TRUE(out.finished);
+  EXPECT_TRUE(Slurp(fs::path(run) / "model.safetensors") ==
+              Slurp(fs::path(straight) / "model.safetensors"));
+  EXPECT_FALSE(fs::exists(fs::path(run) / "checkpoint.old"));
+}
+
+TEST(TrainerTest, ACorruptCheckpointIsAnInputErrorNamingTheFile) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun("vdn");
+  cfg.train.episodes = 4;
+  const std::string run = tmp.Sub("run");
+  Train(cfg, "", run, Quiet(2));
+  const fs::path learner = fs::path(run) / "checkpoint/learner.safetensors";
+  const std::string bytes = Slurp(learner);
+  WriteFileAtomic(learner, std::string_view(bytes).substr(0, bytes.size() / 2));
+  try {
+    Resume(run, Quiet());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.safetensors"), std::string::npos) << e.what();
+  }
+  WriteFileAtomic(learner, bytes);
+  const fs::path replay = fs::path(run) / "checkpoint/replay.bin";
+  const std::string rbytes = Slurp(replay);
+  WriteFileAtomic(replay, std::string_view(rbytes).substr(0, rbytes.size() / 3));
+  try {
+    Resume(run, Quiet());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("replay.bin"), std::string::npos) << e.what();
+  }
+  WriteFileAtomic(replay, rbytes);
+  const fs::path loop = fs::path(run) / "checkpoint/loop.json";
+  WriteFileAtomic(loop, "{\"episode\": 2");
+  try {
+    Resume(run, Quiet());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("loop.json"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace sert::train
