@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "sert/planners/coordination.h"
+
 namespace sert::planners {
 
 using world::Cell;

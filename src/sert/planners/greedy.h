@@ -7,8 +7,8 @@
 // Coordination among UAVs that hear each other (Env::Hears), deciding in index order:
 //  - a goal cell chosen this step by an earlier UAV j < i is reserved, and the cell j moves
 //    into (Env::PendingTarget) counts as covered, so i looks for the next frontier cell;
-//  - i's first move must be safe (coordination.h): not onto j's target, no swap, not into
-//    the only exit of a later UAV in a dead end, no pair of dead ends sharing their exit.
+//  - i's first move must be safe (coordination.h): not onto j's target, no swap, and not
+//    into the only exit of a later UAV caught in a dead end.
 // Among equally near frontier cells the most enclosed one wins (most neighbours off the
 // grid, known obstacles or covered), so sweeps hug what is covered and leave no single holes;
 // then the cell the BFS reaches first (moves in the order up, down, left, right). A UAV that
@@ -22,7 +22,6 @@
 #include <vector>
 
 #include "sert/core/rng.h"
-#include "sert/planners/coordination.h"
 #include "sert/planners/grid_search.h"
 #include "sert/world/policy.h"
 
