@@ -34,7 +34,8 @@ class CheapTd : public TdErrorFn {
  public:
   void AbsTdErrors(int, std::span<const TransitionId> ids, std::span<float> out) override {
     for (size_t k = 0; k < ids.size(); ++k) {
-      out[k] = 0.25f * static_cast<float>((ids[k].group + ids[k].uav + static_cast<int64_t>(k)) % 7);
+      out[k] =
+          0.25f * static_cast<float>((ids[k].group + ids[k].uav + static_cast<int64_t>(k)) % 7);
     }
   }
 };
@@ -81,8 +82,8 @@ const Filled& FilledStore(int side, int uavs) {
   if (env.done()) env.Reset(seed++);
   sert::world::LocalScratch scratch;
   f.current.resize(static_cast<size_t>(f.store->local_size()));
-  sert::world::EncodeLocal(sert::world::MakeLocalView(env, 0, sert::world::ObsKind::kLocal, scratch),
-                           f.current.data());
+  sert::world::EncodeLocal(
+      sert::world::MakeLocalView(env, 0, sert::world::ObsKind::kLocal, scratch), f.current.data());
   return cache.emplace(std::pair{side, uavs}, std::move(f)).first->second;
 }
 

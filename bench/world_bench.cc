@@ -65,7 +65,8 @@ void RunSteps(benchmark::State& state, const char* preset, bool encode) {
   uint64_t seed = 1;
   env.Reset(seed);
   Draws draws;
-  std::vector<float> obs(static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols())));
+  std::vector<float> obs(
+      static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols())));
   sert::world::LocalScratch scratch;
   int64_t uav_steps = 0;
   int64_t episodes = 0;
@@ -108,7 +109,8 @@ void BM_EncodeLocal(benchmark::State& state, const char* preset) {
     }
     env.Step();
   }
-  std::vector<float> obs(static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols())));
+  std::vector<float> obs(
+      static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols())));
   sert::world::LocalScratch scratch;
   for (auto _ : state) {
     const auto view = sert::world::MakeLocalView(env, 0, sert::world::ObsKind::kLocal, scratch);

@@ -28,5 +28,8 @@ sert_test_suite(agents unit DEPS sert_agents)
 sert_test_suite(fault unit DEPS sert_fault)
 sert_test_suite(train unit DEPS sert_train)
 sert_test_suite(cli unit DEPS sert_train)
+if(TARGET sert_cli_tests AND TARGET sert)
+  add_dependencies(sert_cli_tests sert)  # the CLI tests run the built binary
+endif()
 sert_test_suite(convergence convergence DEPS sert_train)
 sert_test_suite(experiments experiments DEPS sert_experiments)

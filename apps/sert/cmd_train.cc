@@ -72,8 +72,8 @@ void AddTrainCommand(CLI::App& app) {
   auto* config = cmd->add_option("--config", args->scenario.scenario_file,
                                  "run config (TOML: scenario tables, [learner], [replay], [train])")
                      ->type_name("FILE");
-  auto* preset = cmd->add_option("--preset", args->scenario.preset, "built-in preset")
-                     ->type_name("NAME");
+  auto* preset =
+      cmd->add_option("--preset", args->scenario.preset, "built-in preset")->type_name("NAME");
   config->excludes(preset);
   cmd->add_option("--map", args->scenario.map_file, "map file (sets map.file)")->type_name("FILE");
   cmd->add_option("--set", args->scenario.overrides, "override any config key: key=value")
@@ -82,7 +82,8 @@ void AddTrainCommand(CLI::App& app) {
       ->check(CLI::IsMember({"sert-dqn", "madqn", "qmix", "vdn"}));
   cmd->add_option("--episodes", args->episodes, "training episodes (sets train.episodes)")
       ->check(CLI::Range(1, 1'000'000'000));
-  cmd->add_option("--seed", args->seed, "run seed (sets train.seed)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", args->seed, "run seed (sets train.seed)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", args->threads, "worker threads (sets train.threads)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--out", args->out_dir, "new run directory")->type_name("RUN_DIR");

@@ -54,8 +54,7 @@ nlohmann::json RunAndWriteRollouts(const LoadedScenario& sc, world::Policy& poli
   Progress progress(req.label, req.episodes);
   int successes = 0;
   const auto episodes = planners::RunEpisodes(
-      env, policy, req.seed, req.episodes, trace.get(),
-      [&](int k, const world::EpisodeMetrics& m) {
+      env, policy, req.seed, req.episodes, trace.get(), [&](int k, const world::EpisodeMetrics& m) {
         successes += m.success ? 1 : 0;
         progress.Update(k + 1, fmt::format("success {:.0f}%", 100.0 * successes / (k + 1)));
       });

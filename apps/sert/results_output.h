@@ -21,7 +21,7 @@ struct RolloutRequest {
   int episodes = 100;
   uint64_t seed = 1;
   std::string out_dir;
-  std::string trace_file;          // empty: no trace
+  std::string trace_file;                           // empty: no trace
   nlohmann::json extra = nlohmann::json::object();  // merged into summary.json
 };
 

@@ -36,7 +36,7 @@ inline std::shared_ptr<const world::World> MakeTestWorld(
   cfg.area.height_m = rows * 200.0;
   cfg.map.obstacles = 0;
   cfg.fleet.uavs = uavs;
-  cfg.fleet.endurance_s = 300;  // 30 steps of 10 s
+  cfg.fleet.endurance_s = 300;                  // 30 steps of 10 s
   cfg.rewards = world::RewardPreset("shaped");  // a reward every step: targets are not all 0
   if (tweak) tweak(cfg);
   return world::World::Make(cfg);
@@ -107,8 +107,7 @@ inline void Fill(world::Env& env, replay::TransitionStore& store, int64_t transi
 // A world, an env and a filled store of the learner's observation kind.
 struct Playground {
   Playground(int rows, int cols, int uavs, world::ObsKind kind, int64_t transitions = 200,
-             uint64_t seed = 5,
-             const std::function<void(world::ScenarioConfig&)>& tweak = {})
+             uint64_t seed = 5, const std::function<void(world::ScenarioConfig&)>& tweak = {})
       : world(MakeTestWorld(rows, cols, uavs, tweak)),
         env(world),
         store(rows, cols, uavs, 4000, kind) {

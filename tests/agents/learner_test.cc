@@ -30,21 +30,19 @@ world::ObsKind KindOf(const std::string& algo) {
 }
 
 std::unique_ptr<Learner> Make(const LearnerConfig& cfg, const world::World& w, uint64_t seed = 7,
-                              int threads = 1,
-                              const replay::ReplayConfig& rcfg = TinyReplay()) {
+                              int threads = 1, const replay::ReplayConfig& rcfg = TinyReplay()) {
   return MakeLearner(cfg, rcfg, w, seed, threads);
 }
 
 class PerAlgo : public ::testing::TestWithParam<std::string> {};
 
-INSTANTIATE_TEST_SUITE_P(Algos, PerAlgo, ::testing::ValuesIn(AllAlgos()),
-                         [](const auto& info) {
-                           std::string n = info.param;
-                           for (char& c : n) {
-                             if (c == '-') c = '_';
-                           }
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(Algos, PerAlgo, ::testing::ValuesIn(AllAlgos()), [](const auto& info) {
+  std::string n = info.param;
+  for (char& c : n) {
+    if (c == '-') c = '_';
+  }
+  return n;
+});
 
 TEST_P(PerAlgo, BuildsWithItsObservationKind) {
   const auto w = testing::MakeTestWorld(4, 4, 2);
@@ -87,7 +85,8 @@ TEST_P(PerAlgo, ActsOnlyLegalMoves) {
       const world::Pos p = env.pos(i);
       if ((p.row == 0 || p.row == 2) && (p.col == 0 || p.col == 2)) ++corners;
       const world::Move greedy = learner->Act(env, i, 0.0, act_rng);
-      ASSERT_TRUE((legal >> static_cast<int>(greedy)) & 1) << "greedy move " << static_cast<int>(greedy);
+      ASSERT_TRUE((legal >> static_cast<int>(greedy)) & 1)
+          << "greedy move " << static_cast<int>(greedy);
       std::array<float, 4> q{};
       learner->QValues(env, i, q);
       for (int a = 0; a < 4; ++a) {
@@ -225,8 +224,8 @@ void ExpectThreadIndependent(const LearnerConfig& cfg, int uavs, const std::stri
     qs.push_back(q);
   }
   for (size_t t = 1; t < states.size(); ++t) {
-    EXPECT_TRUE(states[t] == states[0]) << cfg.algo << ": threads = " << t + 1
-                                        << " differs from one thread";
+    EXPECT_TRUE(states[t] == states[0])
+        << cfg.algo << ": threads = " << t + 1 << " differs from one thread";
     EXPECT_EQ(qs[t], qs[0]);
   }
 }
@@ -416,7 +415,8 @@ TEST_P(PerAlgo, LoadRejectsAnotherFormatVersionAndTheWrongKindOfFile) {
   ExpectInputErrorNaming([&] { learner->LoadState(model); }, model, "model as state");
   // A tensor of the wrong shape.
   file = ReadSafetensors(model);
-  file.tensors["uav1.uav1.0.weight"] = SafetensorsTensor::FromF32({2, 2}, std::vector<float>(4, 0.f));
+  file.tensors["uav1.uav1.0.weight"] =
+      SafetensorsTensor::FromF32({2, 2}, std::vector<float>(4, 0.f));
   const std::string bad = dir.File("bad_shape.safetensors");
   WriteSafetensors(bad, file);
   ExpectInputErrorNaming([&] { learner->LoadModel(bad); }, bad, "wrong shape");
@@ -614,12 +614,14 @@ TEST(MadqnTest, UsesTheLocalOnlyObservation) {
           const auto own = algo == "madqn" ? local_only : local;
           const auto other = algo == "madqn" ? local : local_only;
           const auto want = net0.Q(own);
-          for (int a = 0; a < 4; ++a) EXPECT_NEAR(q[static_cast<size_t>(a)], want[static_cast<size_t>(a)], 1e-5f);
+          for (int a = 0; a < 4; ++a)
+            EXPECT_NEAR(q[static_cast<size_t>(a)], want[static_cast<size_t>(a)], 1e-5f);
           if (local != local_only) {
             ++differing;
             const auto wrong = net0.Q(other);
             float diff = 0;
-            for (int a = 0; a < 4; ++a) diff += std::abs(wrong[static_cast<size_t>(a)] - q[static_cast<size_t>(a)]);
+            for (int a = 0; a < 4; ++a)
+              diff += std::abs(wrong[static_cast<size_t>(a)] - q[static_cast<size_t>(a)]);
             EXPECT_GT(diff, 1e-6f);
           }
           ++checked;

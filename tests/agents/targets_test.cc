@@ -103,7 +103,8 @@ Expected Compute(const LearnerConfig& cfg, const OneTransition& t, const std::st
     HandMlp target(file, state_path, i, true, sizes);
     const auto q = online.Q(StoredLocal(store, 0, i));
     pred[static_cast<size_t>(i)] = q[static_cast<size_t>(store.Action(0, i))];
-    tmax[static_cast<size_t>(i)] = MaskedMax(target.Q(StoredLocal(store, 1, i)), store.LegalMask(1, i));
+    tmax[static_cast<size_t>(i)] =
+        MaskedMax(target.Q(StoredLocal(store, 1, i)), store.LegalMask(1, i));
     reward[static_cast<size_t>(i)] = store.Reward(0, i);
     EXPECT_EQ(store.Terminal(0, i), e.done);
   }
@@ -144,7 +145,8 @@ Expected Compute(const LearnerConfig& cfg, const OneTransition& t, const std::st
       const float own = tmax[static_cast<size_t>(i)];
       if (std::abs(v_int - own) > 1e-3f) e.lambda_matters = true;
       // lambda_value = "per_uav" blends max_A Q_int^t / N (one UAV's share of the joint value).
-      const float v = cfg.lambda_value == "per_uav" ? v_int * (1.0f / static_cast<float>(n)) : v_int;
+      const float v =
+          cfg.lambda_value == "per_uav" ? v_int * (1.0f / static_cast<float>(n)) : v_int;
       const float boot = lam * v + (1 - lam) * own;
       const float y = reward[static_cast<size_t>(i)] + gamma * (1 - done) * boot;
       sum += TdLoss(cfg, static_cast<double>(pred[static_cast<size_t>(i)]) - y);
@@ -205,10 +207,11 @@ void CheckTargets(LearnerConfig cfg, int uavs, bool terminal, int steps = 4) {
     if (want.lambda_matters) ++discriminating;
     const TrainStats got = learner->TrainStep(t.store, t.env);
     ASSERT_TRUE(got.trained);
-    const std::string what = cfg.algo + " step " + std::to_string(k + 1) +
-                             " lambda " + std::to_string(lambda);
+    const std::string what =
+        cfg.algo + " step " + std::to_string(k + 1) + " lambda " + std::to_string(lambda);
     ExpectNearRel(got.primary_loss, want.primary_loss, what + " primary");
-    if (cfg.algo == "sert-dqn") ExpectNearRel(got.intermediate_loss, want.intermediate_loss, what + " intermediate");
+    if (cfg.algo == "sert-dqn")
+      ExpectNearRel(got.intermediate_loss, want.intermediate_loss, what + " intermediate");
   }
   if (cfg.algo == "sert-dqn" && !terminal) {
     EXPECT_GT(discriminating, 0) << "the test cannot tell the two bootstraps apart";

@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 // This process's scratch folder, removed at exit.
 const fs::path& Root() {
   struct Owned {
-    fs::path dir = fs::path(::testing::TempDir()) / ("sert_core_test_" + std::to_string(::getpid()));
+    fs::path dir =
+        fs::path(::testing::TempDir()) / ("sert_core_test_" + std::to_string(::getpid()));
     ~Owned() {
       std::error_code ec;
       fs::remove_all(dir, ec);
@@ -76,15 +77,12 @@ TEST(AtomicFile, CreatesMissingFolders) {
 
 TEST(AtomicFile, ErrorsNameThePath) {
   const fs::path dir = FreshDir("errors");
-  {
-    std::ofstream(dir / "plain") << "I am a file";
-  }
+  { std::ofstream(dir / "plain") << "I am a file"; }
   try {
     WriteFileAtomic(dir / "plain" / "child.txt", "x");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find((dir / "plain").string()), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find((dir / "plain").string()), std::string::npos) << e.what();
   }
   // Writing over a folder fails at the rename and cleans up its temporary file.
   fs::create_directories(dir / "folder" / "inside");

@@ -66,7 +66,7 @@ std::string Error(std::string_view text) {
   return "no error";
 }
 
-#define EXPECT_HAS(haystack, needle)                                                \
+#define EXPECT_HAS(haystack, needle) \
   EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
 
 TEST(Config, DefaultsWhenKeysAreAbsent) {
@@ -132,18 +132,22 @@ TEST(Config, OutOfRangeNamesValueAndRange) {
   EXPECT_HAS(Error("small = 256\n"), "small = 256 is out of range [0, 255]");
   EXPECT_HAS(Error("small = -1\n"), "small = -1 is out of range [0, 255]");
   EXPECT_HAS(Error("count = 3000000000\n"), "count = 3000000000 is out of range [1, 100]");
-  EXPECT_HAS(Error("list = [1, 6]\n"), "f.toml:1:12: config error: list = 6 is out of range [-5, 5]");
-  EXPECT_HAS(Error("[inner]\nx = 1.5\n"), "f.toml:2:5: config error: inner.x = 1.5 is out of range [0, 1]");
+  EXPECT_HAS(Error("list = [1, 6]\n"),
+             "f.toml:1:12: config error: list = 6 is out of range [-5, 5]");
+  EXPECT_HAS(Error("[inner]\nx = 1.5\n"),
+             "f.toml:2:5: config error: inner.x = 1.5 is out of range [0, 1]");
   EXPECT_HAS(Error("[inner]\nx = -inf\n"), "inner.x = -inf is out of range [0, 1]");
   EXPECT_HAS(Error("ratio = nan\n"), "ratio = nan is out of range [-inf, inf]");
 }
 
 TEST(Config, WrongTypesNameTheExpectation) {
-  EXPECT_HAS(Error("flag = \"yes\"\n"), "f.toml:1:8: config error: flag = 'yes' is not true or false");
+  EXPECT_HAS(Error("flag = \"yes\"\n"),
+             "f.toml:1:8: config error: flag = 'yes' is not true or false");
   EXPECT_HAS(Error("count = 2.5\n"), "count = 2.5 is not an integer");
   EXPECT_HAS(Error("ratio = \"1\"\n"), "ratio = '1' is not a number");
   EXPECT_HAS(Error("mode = 1\n"), "mode = 1 is not a string");
-  EXPECT_HAS(Error("mode = \"medium\"\n"), "f.toml:1:8: config error: mode = \"medium\" is not one of: fast, slow");
+  EXPECT_HAS(Error("mode = \"medium\"\n"),
+             "f.toml:1:8: config error: mode = \"medium\" is not one of: fast, slow");
   EXPECT_HAS(Error("list = 3\n"), "list = 3 is not an array of integers");
   EXPECT_HAS(Error("list = [1, \"x\"]\n"), "list = 'x' is not an integer");
   EXPECT_HAS(Error("triples = [[1, 2]]\n"), "is not an array of [3-integer] arrays");
@@ -186,10 +190,10 @@ TEST(Config, OverridesSetValuesOfEveryKind) {
   ApplyOverride(t, "count=7");
   ApplyOverride(t, "inner.x=0.75");
   ApplyOverride(t, "flag=true");
-  ApplyOverride(t, "mode=slow");          // a bare word is a string
+  ApplyOverride(t, "mode=slow");  // a bare word is a string
   ApplyOverride(t, "items=[{name = \"z\", big = 3}]");
   ApplyOverride(t, "list=[1, -2]");
-  ApplyOverride(t, "ratio = 2.5");        // spaces around '=' are fine
+  ApplyOverride(t, "ratio = 2.5");  // spaces around '=' are fine
   const Root r = Read<Root>(t, "f.toml");
   EXPECT_EQ(r.count, 7);
   EXPECT_EQ(r.inner.k, 2);  // siblings are kept

@@ -41,11 +41,11 @@ TEST(Progress, DrawsAfterHalfASecondAndClearsTheLine) {
     std::this_thread::sleep_for(std::chrono::milliseconds(520));
     p.Update(5, "success 93%");
     p.Update(6);  // within 100 ms of the last draw: nothing
-  }  // the destructor clears the line
+  }               // the destructor clears the line
   const std::string out = ::testing::internal::GetCapturedStdout();
-  EXPECT_EQ(out.rfind("\r\033[Keval [############............] 5/10  50% 0:01 ETA 0:01 success 93%",
-                      0),
-            0u)
+  EXPECT_EQ(
+      out.rfind("\r\033[Keval [############............] 5/10  50% 0:01 ETA 0:01 success 93%", 0),
+      0u)
       << out;
   EXPECT_EQ(out.substr(out.size() - 4), "\r\033[K");
   EXPECT_EQ(out.find("6/10"), std::string::npos);

@@ -64,10 +64,11 @@ bool SameId(TransitionId a, TransitionId b) { return a.group == b.group && a.uav
 class SamplerTest : public ::testing::Test {
  protected:
   SamplerTest()
-      : world_(MakeTestWorld(6, 6, 3, [](world::ScenarioConfig& c) {
-          c.map.obstacles = 3;
-          c.fleet.endurance_s = 300;
-        })),
+      : world_(MakeTestWorld(6, 6, 3,
+                             [](world::ScenarioConfig& c) {
+                               c.map.obstacles = 3;
+                               c.fleet.endurance_s = 300;
+                             })),
         env_(world_),
         store_(6, 6, 3, 3 * 4000, world::ObsKind::kLocal) {
     env_.Reset(1);
@@ -134,7 +135,8 @@ TEST_F(SamplerTest, TierSamplesComeFromTheirTierOfTheSortedPool) {
           break;
         case Tier::kLessSimilar:
         case Tier::kNonSimilar:
-          EXPECT_TRUE(tier == Tier::kLessSimilar ? in_tier(first, 10, 30) : in_tier(first, 30, 100));
+          EXPECT_TRUE(tier == Tier::kLessSimilar ? in_tier(first, 10, 30)
+                                                 : in_tier(first, 30, 100));
           EXPECT_TRUE(in_tier(td.ids[k + 1], 0, 10));
           EXPECT_EQ(td.ids[k + 2].uav, 1);
           k += 3;
@@ -191,9 +193,9 @@ TEST_F(SamplerTest, KeepsTheLargestTdError) {
       }
       EXPECT_TRUE(SameId(batch[s], td.ids[k + best]));
       const Tier from = sampler.last_kept_from()[s];
-      const Tier expected = best == 0                    ? sampler.last_tier_choice()[s]
+      const Tier expected = best == 0                   ? sampler.last_tier_choice()[s]
                             : (best == 1 && count == 3) ? Tier::kSimilar
-                                                         : Tier::kOwn;
+                                                        : Tier::kOwn;
       EXPECT_EQ(from, expected);
       ++kept[static_cast<int>(from)];
       k += count;
@@ -208,7 +210,8 @@ TEST_F(SamplerTest, ThresholdDiscardsLargeNonSimilarErrors) {
   cfg.p_less_similar = 0;  // every slot non-similar: [non-similar, similar, own]
   for (const float non_similar_td : {5.0f, 0.9f}) {
     Sampler sampler(cfg, store_);
-    FakeTd td([non_similar_td](size_t k, TransitionId) { return k % 3 == 0 ? non_similar_td : 0.1f; });
+    FakeTd td(
+        [non_similar_td](size_t k, TransitionId) { return k % 3 == 0 ? non_similar_td : 0.1f; });
     Rng rng(11);
     std::vector<TransitionId> batch(64);
     sampler.SampleBatch(0, current_.data(), &td, rng, batch);
@@ -345,7 +348,8 @@ TEST_F(SamplerTest, SameSeedSameBatch) {
     cfg.sampler = name;
     auto draw = [&](uint64_t seed) {
       Sampler sampler(cfg, store_);
-      FakeTd td([](size_t, TransitionId id) { return static_cast<float>((id.group * 7 + id.uav) % 13); });
+      FakeTd td(
+          [](size_t, TransitionId id) { return static_cast<float>((id.group * 7 + id.uav) % 13); });
       Rng rng(seed);
       std::vector<TransitionId> batch(64);
       std::vector<std::pair<int64_t, int>> out;
@@ -376,7 +380,8 @@ TEST_F(SamplerTest, NoAllocationAfterTheFirstCall) {
   std::vector<TransitionId> batch(64);
   sampler.SampleBatch(0, current_.data(), &td, rng, batch);
   const int64_t before = g_allocations.load();
-  for (int call = 0; call < 20; ++call) sampler.SampleBatch(call % 3, current_.data(), &td, rng, batch);
+  for (int call = 0; call < 20; ++call)
+    sampler.SampleBatch(call % 3, current_.data(), &td, rng, batch);
   EXPECT_EQ(g_allocations.load(), before);
 }
 

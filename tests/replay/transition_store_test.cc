@@ -182,8 +182,7 @@ TEST(TransitionStoreTest, RingWrapsAndSamplesOnlyTransitionGroups) {
       if (!final_group[static_cast<size_t>(a)] && a != total - 1) {
         expected.insert(a % cap);
         // The successor in the ring is the next snapshot in time.
-        EXPECT_EQ(StoredLocal(store, store.Next(a % cap), 0),
-                  encoding[static_cast<size_t>(a + 1)]);
+        EXPECT_EQ(StoredLocal(store, store.Next(a % cap), 0), encoding[static_cast<size_t>(a + 1)]);
       }
     }
     for (int64_t g = 0; g < cap; ++g) {
@@ -359,7 +358,8 @@ int64_t ResidentBytes() {
 
 TEST(TransitionStoreTest, FilledStoreUsesCapacityTimesRecordBytes) {
   for (const auto& [rows, uavs] : {std::pair{5, 2}, std::pair{15, 5}}) {
-    auto world = MakeTestWorld(rows, rows, uavs, [](ScenarioConfig& c) { c.fleet.endurance_s = 300; });
+    auto world =
+        MakeTestWorld(rows, rows, uavs, [](ScenarioConfig& c) { c.fleet.endurance_s = 300; });
     Env env(world);
     env.Reset(1);
     const int64_t capacity = 100'000;

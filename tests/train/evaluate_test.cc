@@ -34,7 +34,9 @@ class CheckedPolicy : public world::Policy {
  public:
   explicit CheckedPolicy(world::Policy& inner) : inner_(inner) {}
   std::string Name() const override { return inner_.Name(); }
-  void BeginEpisode(const world::Env& env, uint64_t seed) override { inner_.BeginEpisode(env, seed); }
+  void BeginEpisode(const world::Env& env, uint64_t seed) override {
+    inner_.BeginEpisode(env, seed);
+  }
   world::Move Act(const world::Env& env, int uav) override {
     const world::Move m = inner_.Act(env, uav);
     EXPECT_TRUE((env.LegalMask(uav) >> static_cast<int>(m)) & 1);

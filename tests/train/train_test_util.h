@@ -52,9 +52,9 @@ class TempDir {
     for (char& c : name) {
       if (c == '/' || c == ' ') c = '_';
     }
-    path_ = std::filesystem::temp_directory_path() /
-            ("sert_train_" + name + "_" + std::to_string(::getpid()) + "_" +
-             std::to_string(counter++));
+    path_ =
+        std::filesystem::temp_directory_path() /
+        ("sert_train_" + name + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }

@@ -33,9 +33,8 @@ TrainOptions Quiet(int stop_after = 0) {
 }
 
 const std::vector<std::string> kCurveColumns = {
-    "episode", "steps", "return", "coverage_time_s", "overlap_cells", "success",
-    "covered_fraction", "lb_gap", "epsilon", "primary_loss", "intermediate_loss",
-    "train_steps"};
+    "episode",          "steps",  "return",  "coverage_time_s", "overlap_cells",     "success",
+    "covered_fraction", "lb_gap", "epsilon", "primary_loss",    "intermediate_loss", "train_steps"};
 
 TEST(TrainerTest, WritesTheRunDirectory) {
   TempDir tmp;
@@ -49,9 +48,9 @@ TEST(TrainerTest, WritesTheRunDirectory) {
   EXPECT_LE(out.success_rate_last100, 1);
 
   const fs::path dir(run);
-  for (const char* f : {"config.toml", "run.json", "learning_curve.csv", "model.safetensors",
-                        "checkpoint/learner.safetensors", "checkpoint/replay.bin",
-                        "checkpoint/loop.json"}) {
+  for (const char* f :
+       {"config.toml", "run.json", "learning_curve.csv", "model.safetensors",
+        "checkpoint/learner.safetensors", "checkpoint/replay.bin", "checkpoint/loop.json"}) {
     EXPECT_TRUE(fs::is_regular_file(dir / f)) << f;
   }
   EXPECT_FALSE(fs::exists(dir / "checkpoint.tmp"));
@@ -145,8 +144,10 @@ TEST(TrainerTest, MadqnLogsNoIntermediateLoss) {
   const auto lines = Lines(Slurp(fs::path(tmp.Sub("run")) / "learning_curve.csv"));
   ASSERT_EQ(lines.size(), 4u);
   const auto header = Split(lines[0]);
-  const size_t p = static_cast<size_t>(std::find(header.begin(), header.end(), "primary_loss") - header.begin());
-  const size_t q = static_cast<size_t>(std::find(header.begin(), header.end(), "intermediate_loss") - header.begin());
+  const size_t p =
+      static_cast<size_t>(std::find(header.begin(), header.end(), "primary_loss") - header.begin());
+  const size_t q = static_cast<size_t>(
+      std::find(header.begin(), header.end(), "intermediate_loss") - header.begin());
   const auto last = Split(lines.back());
   EXPECT_FALSE(last[p].empty());
   EXPECT_TRUE(last[q].empty());
@@ -250,8 +251,7 @@ void ExpectResumeIsExact(const RunConfig& cfg, const std::vector<int>& stops) {
 
 class ResumeTest : public ::testing::TestWithParam<std::string> {};
 
-INSTANTIATE_TEST_SUITE_P(Algos, ResumeTest,
-                         ::testing::Values("sert-dqn", "madqn", "qmix", "vdn"),
+INSTANTIATE_TEST_SUITE_P(Algos, ResumeTest, ::testing::Values("sert-dqn", "madqn", "qmix", "vdn"),
                          [](const auto& info) {
                            std::string n = info.param;
                            for (char& c : n) {
@@ -318,7 +318,8 @@ TEST(TrainerTest, SeedDeterminesTheRun) {
   // result: the tensors are identical.
   auto tensors = [&](const char* r) {
     std::map<std::string, std::vector<float>> out;
-    for (const auto& [name, t] : ReadSafetensors(fs::path(tmp.Sub(r)) / "model.safetensors").tensors) {
+    for (const auto& [name, t] :
+         ReadSafetensors(fs::path(tmp.Sub(r)) / "model.safetensors").tensors) {
       out[name] = t.ToF32();
     }
     return out;

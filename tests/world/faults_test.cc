@@ -178,7 +178,8 @@ std::string Schedule(Env& env, uint64_t seed) {
     }
     env.Step();
     for (int i = 0; i < env.num_uavs(); ++i) {
-      if (!env.alive(i) && died[static_cast<size_t>(i)] < 0) died[static_cast<size_t>(i)] = env.step();
+      if (!env.alive(i) && died[static_cast<size_t>(i)] < 0)
+        died[static_cast<size_t>(i)] = env.step();
     }
   }
   for (int d : died) out += fmt::format("{} ", d);

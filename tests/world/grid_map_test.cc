@@ -33,8 +33,8 @@ TEST(GridMap, SharedMapsLoadWithTheirSizes) {
     int rows, cols, free;
   };
   const Case cases[] = {
-      {"AR0205SR.map", 220, 220, 13088}, {"floor_medium.map", 40, 40, 1296},
-      {"floor_small.map", 20, 10, 184},  {"real.map", 10, 6, 46},
+      {"AR0205SR.map", 220, 220, 13088},  {"floor_medium.map", 40, 40, 1296},
+      {"floor_small.map", 20, 10, 184},   {"real.map", 10, 6, 46},
       {"terrain_small.map", 20, 20, 320},
   };
   int seen = 0;
@@ -58,8 +58,8 @@ TEST(GridMap, SharedMapsLoadWithTheirSizes) {
 }
 
 TEST(GridMap, SharedMapsBuildWorldsAndEpisodes) {
-  for (const char* file : {"AR0205SR.map", "floor_medium.map", "floor_small.map", "real.map",
-                           "terrain_small.map"}) {
+  for (const char* file :
+       {"AR0205SR.map", "floor_medium.map", "floor_small.map", "real.map", "terrain_small.map"}) {
     ScenarioConfig cfg;
     cfg.map.file = std::string(SERT_SHARED_DIR "/maps/") + file;
     cfg.map.obstacles = 0;
@@ -145,15 +145,15 @@ TEST(GridMap, AsciiTooLargeNamesWhere) {
 
 TEST(GridMap, MovingAiErrorsNameFileLineColumn) {
   const std::string ok_head = "type octile\nheight 2\nwidth 3\nmap\n";
-  ExpectError("type octile\nheight x\nwidth 3\nmap\n...\n", "m.txt:2:8:",
-              "'height' must be an integer");
-  ExpectError("type octile\nheigth 2\nwidth 3\nmap\n...\n...\n", "m.txt:2:1:",
-              "expected 'height N'");
-  ExpectError("type octile\nheight 2\nwidth 0\nmap\n...\n...\n", "m.txt:3:7:",
-              "'width' must be an integer in [1, 4096]");
+  ExpectError("type octile\nheight x\nwidth 3\nmap\n...\n",
+              "m.txt:2:8:", "'height' must be an integer");
+  ExpectError("type octile\nheigth 2\nwidth 3\nmap\n...\n...\n",
+              "m.txt:2:1:", "expected 'height N'");
+  ExpectError("type octile\nheight 2\nwidth 0\nmap\n...\n...\n",
+              "m.txt:3:7:", "'width' must be an integer in [1, 4096]");
   ExpectError("type octile\nheight 2\nwidth 3\nmaps\n...\n...\n", "m.txt:4:1:", "expected 'map'");
-  ExpectError("typeoctile\nheight 2\nwidth 3\nmap\n...\n...\n", "m.txt:1:1:",
-              "expected 'type NAME'");
+  ExpectError("typeoctile\nheight 2\nwidth 3\nmap\n...\n...\n",
+              "m.txt:1:1:", "expected 'type NAME'");
   ExpectError("type octile\nheight 2\n", "m.txt:3:1:", "truncated MovingAI header");
   ExpectError(ok_head + "...\n", "m.txt:6:1:", "the map ends after 1 rows, header says height 2");
   ExpectError(ok_head + "...\n...\n...\n", "m.txt:7:1:", "extra row");

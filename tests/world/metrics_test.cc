@@ -20,8 +20,7 @@ using namespace test;  // NOLINT
 //   step 5  UAV 0 -> [0,0] overlap   UAV 1 -> [1,0] new: success (K_f)
 TEST(Metrics, TracedEpisode) {
   Env env = MakeEnv(AsciiScenario("...\n...\n", {{0, 0}, {1, 2}}));
-  const std::vector<std::vector<Move>> script = {
-      {kR, kL}, {kR, kR}, {kD, kU}, {kL, kL}, {kL, kL}};
+  const std::vector<std::vector<Move>> script = {{kR, kL}, {kR, kR}, {kD, kU}, {kL, kL}, {kL, kL}};
   const std::vector<std::pair<float, float>> rewards = {
       {0.0f, 0.0f}, {0.0f, -0.5f}, {-1.5f, -1.5f}, {-0.5f, -0.5f}, {-0.9f, 1.0f}};
   for (size_t k = 0; k < script.size(); ++k) {
@@ -103,8 +102,8 @@ TEST(Metrics, CensoredEpisodeReportsItsEndTime) {
 
 TEST(Metrics, ScalarColumns) {
   Env env = MakeEnv(AsciiScenario("...\n...\n", {{0, 0}, {1, 2}}));
-  for (const auto& joint : std::vector<std::vector<Move>>{
-           {kR, kL}, {kR, kR}, {kD, kU}, {kL, kL}, {kL, kL}}) {
+  for (const auto& joint :
+       std::vector<std::vector<Move>>{{kR, kL}, {kR, kR}, {kD, kU}, {kL, kL}, {kL, kL}}) {
     StepJoint(env, joint);
   }
   env.mutable_metrics().lb_steps = 2;

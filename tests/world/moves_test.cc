@@ -16,8 +16,8 @@ TEST(Moves, UpIsRowMinusOneLeftIsColMinusOne) {
     Move move;
     Pos expected;
   };
-  for (const Case& c : {Case{kU, P(0, 1)}, Case{kD, P(2, 1)}, Case{kL, P(1, 0)},
-                        Case{kR, P(1, 2)}}) {
+  for (const Case& c :
+       {Case{kU, P(0, 1)}, Case{kD, P(2, 1)}, Case{kL, P(1, 0)}, Case{kR, P(1, 2)}}) {
     Env env = MakeEnv(Centre());
     ASSERT_EQ(env.pos(0), P(1, 1));
     StepJoint(env, {c.move});
@@ -46,8 +46,10 @@ TEST(Moves, CornerAndEdgeMasks) {
     uint8_t mask;
   };
   const Case cases[] = {
-      {P(0, 0), kBitDown | kBitRight}, {P(0, 2), kBitDown | kBitLeft},
-      {P(2, 0), kBitUp | kBitRight},   {P(2, 2), kBitUp | kBitLeft},
+      {P(0, 0), kBitDown | kBitRight},
+      {P(0, 2), kBitDown | kBitLeft},
+      {P(2, 0), kBitUp | kBitRight},
+      {P(2, 2), kBitUp | kBitLeft},
       {P(0, 1), kBitDown | kBitLeft | kBitRight},
       {P(1, 0), kBitUp | kBitDown | kBitRight},
       {P(1, 1), kBitUp | kBitDown | kBitLeft | kBitRight},

@@ -63,12 +63,12 @@ TEST(Observation, LocalLayoutOnAHandBuiltView) {
   v.endurance_left = 0.25f;
   v.connected = false;
   const std::vector<float> expected = {
-      0, 1, 0, 0, 0, 0,  // own position
-      1, 0, 0, 0, 0, 2,  // others, a count per cell
-      1, 0, 0, 0, 0, 0,  // earlier targets
-      0, 1, 0, 1, 0, 0,  // covered
-      0, 0, 1, 0, 0, 1,  // obstacles
-      0.25f, 0,          // endurance left, connected
+      0,     1, 0, 0, 0, 0,  // own position
+      1,     0, 0, 0, 0, 2,  // others, a count per cell
+      1,     0, 0, 0, 0, 0,  // earlier targets
+      0,     1, 0, 1, 0, 0,  // covered
+      0,     0, 1, 0, 0, 1,  // obstacles
+      0.25f, 0,              // endurance left, connected
   };
   EXPECT_EQ(Local(v), expected);
   v.connected = true;
@@ -144,20 +144,16 @@ TEST(Observation, LocalOnlyForMadqn) {
   EXPECT_EQ(Plane(full0, 3, cells), std::vector<float>({1, 1, 0, 0, 1}));
 
   env.Choose(0, kR);  // target [0,1] (UAV 1's cell)
-  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 2, cells),
-            std::vector<float>({0, 1, 0, 0, 0}));
+  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 2, cells), std::vector<float>({0, 1, 0, 0, 0}));
   EXPECT_EQ(Plane(view_of(2, ObsKind::kLocalOnly), 2, cells), std::vector<float>(5, 0.0f));
   EXPECT_EQ(Plane(view_of(2, ObsKind::kLocal), 2, cells), std::vector<float>({0, 1, 0, 0, 0}));
   env.Choose(1, kR);
   env.Choose(2, kL);
   env.Step();  // UAV 0 -> [0,1], UAV 1 -> [0,2], UAV 2 -> [0,3]
   // Now UAV 1 sees both neighbours; UAV 0 sees UAV 1 only; own CDMs stay unmerged.
-  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 1, cells),
-            std::vector<float>({0, 1, 0, 1, 0}));
-  EXPECT_EQ(Plane(view_of(0, ObsKind::kLocalOnly), 1, cells),
-            std::vector<float>({0, 0, 1, 0, 0}));
-  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 3, cells),
-            std::vector<float>({0, 1, 1, 0, 0}));
+  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 1, cells), std::vector<float>({0, 1, 0, 1, 0}));
+  EXPECT_EQ(Plane(view_of(0, ObsKind::kLocalOnly), 1, cells), std::vector<float>({0, 0, 1, 0, 0}));
+  EXPECT_EQ(Plane(view_of(1, ObsKind::kLocalOnly), 3, cells), std::vector<float>({0, 1, 1, 0, 0}));
   EXPECT_EQ(Plane(view_of(1, ObsKind::kLocal), 3, cells), std::vector<float>(5, 1.0f));
 }
 

@@ -123,7 +123,8 @@ std::string CheckRewards(const Env& env, float joint) {
   return "";
 }
 
-std::string CheckEnd(const Env& env, const std::vector<int>& acted, const std::vector<int>& blocked) {
+std::string CheckEnd(const Env& env, const std::vector<int>& acted,
+                     const std::vector<int>& blocked) {
   const EpisodeMetrics& m = env.metrics();
   const int n = env.num_uavs();
   int overlap = 0;
@@ -148,9 +149,8 @@ std::string CheckEnd(const Env& env, const std::vector<int>& acted, const std::v
   if (m.coverage_time_s != env.step() * env.world().dt_s()) return "coverage_time_s";
   if (m.mission_time_s < m.coverage_time_s) return "mission shorter than coverage";
   if (!m.success && m.return_leg_s != 0) return "return leg without success";
-  const double fraction = m.cells_to_cover > 0
-                              ? static_cast<double>(m.covered_cells) / m.cells_to_cover
-                              : 1.0;
+  const double fraction =
+      m.cells_to_cover > 0 ? static_cast<double>(m.covered_cells) / m.cells_to_cover : 1.0;
   if (m.covered_fraction != fraction) return "covered_fraction";
   return "";
 }
@@ -187,7 +187,8 @@ Outcome Play(Env& env, uint64_t seed, bool check, int check_every = 1) {
     for (int i = 0; i < n; ++i) {
       const UavStep& s = env.last_step(i);
       blocked[static_cast<size_t>(i)] += s.blocked ? 1 : 0;
-      Mix(out.hash, static_cast<uint64_t>(env.pos(i).row) << 16 | static_cast<uint16_t>(env.pos(i).col));
+      Mix(out.hash,
+          static_cast<uint64_t>(env.pos(i).row) << 16 | static_cast<uint16_t>(env.pos(i).col));
       Mix(out.hash, static_cast<uint64_t>(s.action) | (s.blocked ? 16u : 0u) |
                         (env.alive(i) ? 32u : 0u) | (env.connected(i) ? 64u : 0u));
       Mix(out.hash, Bits(s.reward));

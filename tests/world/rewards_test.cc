@@ -73,7 +73,7 @@ TEST(Rewards, NewCellAndCollisionAtTheTruncationStep) {
   ScenarioConfig cfg = AsciiScenario("......\n", {{0, 0}, {0, 5}});
   cfg.fleet.endurance_s = 20;  // 2 steps
   Env env = MakeEnv(cfg);
-  StepJoint(env, {kR, kL});  // [0,1], [0,4] new
+  StepJoint(env, {kR, kL});                      // [0,1], [0,4] new
   const float joint = StepJoint(env, {kR, kL});  // [0,2], [0,3] new at K_f
   ASSERT_TRUE(env.truncated() || env.success());
   // All 6 cells are covered: this is the success step, not a truncation.
@@ -109,8 +109,8 @@ TEST(Rewards, JointRewardIsTheSum) {
   EXPECT_TRUE(env.last_step(0).new_cell);
   EXPECT_TRUE(env.last_step(1).new_cell);
   EXPECT_TRUE(env.last_step(2).blocked);
-  EXPECT_FLOAT_EQ(joint, env.last_step(0).reward + env.last_step(1).reward +
-                             env.last_step(2).reward);
+  EXPECT_FLOAT_EQ(joint,
+                  env.last_step(0).reward + env.last_step(1).reward + env.last_step(2).reward);
   EXPECT_FLOAT_EQ(joint, -1.5f);
   // UAV 0 -> [0,0] overlap; UAV 1 [1,2] -> [1,1] and UAV 2 [0,1] -> [1,1]: same target.
   const float joint2 = StepJoint(env, {kU, kL, kD});

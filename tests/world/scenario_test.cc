@@ -300,9 +300,9 @@ TEST(ScenarioConfig, FleetStartsErrors) {
   ExpectContains(ReadError("[comms]\nugv_path = [[0, 0], [7, 0]]\n"),
                  {"comms.ugv_path[1] = [7, 0] lies outside"});
   ExpectContains(ReadError("[map]\nobstacles = 24\n"), {"map.obstacles = 24 does not fit"});
-  ExpectContains(ReadError(fmt::format("[map]\nfile = '{}'\nobstacles = 0\n[fleet]\nuavs = 6\n",
-                                       map)),
-                 {"6 UAVs need 6 free cells, the map has 5"});
+  ExpectContains(
+      ReadError(fmt::format("[map]\nfile = '{}'\nobstacles = 0\n[fleet]\nuavs = 6\n", map)),
+      {"6 UAVs need 6 free cells, the map has 5"});
 }
 
 TEST(ScenarioConfig, AreaTooLargeForTheGrid) {

@@ -45,8 +45,9 @@ inline Pos P(int row, int col) { return {static_cast<int16_t>(row), static_cast<
 inline std::filesystem::path TempDir() {
   struct Owned {
     std::filesystem::path dir;
-    Owned() : dir(std::filesystem::path(::testing::TempDir()) /
-                  fmt::format("sert_world_test_{}", ::getpid())) {
+    Owned()
+        : dir(std::filesystem::path(::testing::TempDir()) /
+              fmt::format("sert_world_test_{}", ::getpid())) {
       std::filesystem::create_directories(dir);
     }
     ~Owned() {
@@ -68,7 +69,8 @@ inline std::string WriteTemp(std::string_view stem, std::string_view text) {
 
 // A scenario on the ASCII map `ascii` (rows separated by '\n') with fixed starts, no random
 // obstacles and the default rules (paper rewards, 200 m cells, 20 m/s, 1800 s).
-inline ScenarioConfig AsciiScenario(std::string_view ascii, std::vector<std::array<int, 2>> starts) {
+inline ScenarioConfig AsciiScenario(std::string_view ascii,
+                                    std::vector<std::array<int, 2>> starts) {
   ScenarioConfig cfg;
   cfg.map.file = WriteTemp("map", ascii);
   cfg.map.obstacles = 0;

@@ -8,8 +8,8 @@ namespace sert::agents {
 
 double EpsilonAt(const LearnerConfig& cfg, long long env_steps) {
   if (cfg.epsilon_schedule == "exponential") {
-    return std::max(cfg.epsilon_end,
-                    cfg.epsilon_start * std::pow(cfg.epsilon_decay, static_cast<double>(env_steps)));
+    return std::max(cfg.epsilon_end, cfg.epsilon_start * std::pow(cfg.epsilon_decay,
+                                                                  static_cast<double>(env_steps)));
   }
   if (env_steps >= cfg.epsilon_steps) return cfg.epsilon_end;  // exactly, not 0.01 + 1e-17
   const double frac = static_cast<double>(env_steps) / cfg.epsilon_steps;

@@ -76,8 +76,7 @@ struct LearnerConfig {
     v.Field("lambda_schedule", lambda_schedule, "schedule lambda linearly instead");
     v.Field("lambda_start", lambda_start, "scheduled lambda at the start", Range{0, 1});
     v.Field("lambda_end", lambda_end, "scheduled lambda at the end", Range{0, 1});
-    v.Field("lambda_steps", lambda_steps, "training steps of the lambda schedule",
-            Range{1, 1e12});
+    v.Field("lambda_steps", lambda_steps, "training steps of the lambda schedule", Range{1, 1e12});
     v.Choice("lambda_value", lambda_value,
              "intermediate value in the primary target: joint (paper: max_A Q_int) or per_uav "
              "(max_A Q_int / N, on the scale of one UAV's return)",

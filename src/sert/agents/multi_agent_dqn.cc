@@ -141,7 +141,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     if (samplers_.empty() || sampler_store_ != &store) {
       // The samplers hold a reference to their store: rebuild them for another one.
       samplers_.clear();
-      for (int i = 0; i < n_; ++i) samplers_.push_back(std::make_unique<replay::Sampler>(rcfg_, store));
+      for (int i = 0; i < n_; ++i)
+        samplers_.push_back(std::make_unique<replay::Sampler>(rcfg_, store));
       sampler_store_ = &store;
     }
     store_ = &store;
@@ -150,10 +151,16 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     if (store.num_transition_groups() == 0) return stats;
     const long long step = train_steps_ + 1;
     switch (algo_) {
-      case Algo::kSert: stats = SertStep(step); break;
-      case Algo::kMadqn: stats = MadqnStep(step); break;
+      case Algo::kSert:
+        stats = SertStep(step);
+        break;
+      case Algo::kMadqn:
+        stats = MadqnStep(step);
+        break;
       case Algo::kQmix:
-      case Algo::kVdn: stats = JointStep(step); break;
+      case Algo::kVdn:
+        stats = JointStep(step);
+        break;
     }
     train_steps_ = step;
     if (train_steps_ % cfg_.target_update_interval == 0) UpdateTargets();
@@ -169,9 +176,11 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     file.metadata = metadata;
     AddShapeMetadata(file);
     for (int i = 0; i < n_; ++i) {
-      nn::AppendParams(*uavs_[static_cast<size_t>(i)]->net->online_store, false, UavPrefix(i), file);
+      nn::AppendParams(*uavs_[static_cast<size_t>(i)]->net->online_store, false, UavPrefix(i),
+                       file);
     }
-    if (mixer_.online && mixer_.store->Size() > 0) nn::AppendParams(*mixer_.store, false, "mixer.", file);
+    if (mixer_.online && mixer_.store->Size() > 0)
+      nn::AppendParams(*mixer_.store, false, "mixer.", file);
     WriteSafetensors(path, file);
   }
 
@@ -238,11 +247,11 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     std::unique_ptr<QNetwork> net;
     Rng rng;
     std::vector<TransitionId> batch;
-    Matrix x;                // [in, 3B] states
-    Matrix xn;               // [in, max((N+1)B, 3B)] next states
-    nn::MaskMatrix mask;     // legal moves of the next states
-    Matrix dq;               // [4, B]
-    Matrix int_dq;           // [4, B] (joint losses)
+    Matrix x;                       // [in, 3B] states
+    Matrix xn;                      // [in, max((N+1)B, 3B)] next states
+    nn::MaskMatrix mask;            // legal moves of the next states
+    Matrix dq;                      // [4, B]
+    Matrix int_dq;                  // [4, B] (joint losses)
     std::vector<float> current;     // the UAV's current state (similarity)
     std::vector<float> union_tmax;  // max_a Q^t of this UAV on every union next state
     std::vector<float> int_q;       // Q_j(s_j, a_j) on the joint batch
@@ -260,8 +269,10 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     if (algo_ == Algo::kSert) {
       nn::SertMixerOptions o;
       o.hidden = cfg_.mixer_hidden;
-      auto online = std::make_unique<nn::SertMixer>(*mixer_.store, "mixer", n_, state_size_, max_batch, mseed, o);
-      auto target = std::make_unique<nn::SertMixer>(*mixer_.target_store, "mixer", n_, state_size_, max_batch, mseed, o);
+      auto online = std::make_unique<nn::SertMixer>(*mixer_.store, "mixer", n_, state_size_,
+                                                    max_batch, mseed, o);
+      auto target = std::make_unique<nn::SertMixer>(*mixer_.target_store, "mixer", n_, state_size_,
+                                                    max_batch, mseed, o);
       nn::AdamOptions ao;
       ao.lr = static_cast<float>(cfg_.mixer_hidden_lr);
       ao.group_lr = online->GroupLearningRates(static_cast<float>(cfg_.mixer_hidden_lr),
@@ -272,11 +283,14 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
       mixer_.target = std::move(target);
       for (int k = 0; k <= n_; ++k) {
         copy_stores_.push_back(std::make_unique<nn::ParamStore>());
-        target_copies_.push_back(std::make_unique<nn::SertMixer>(*copy_stores_.back(), "mixer", n_, state_size_, batch_, mseed, o));
+        target_copies_.push_back(std::make_unique<nn::SertMixer>(*copy_stores_.back(), "mixer", n_,
+                                                                 state_size_, batch_, mseed, o));
       }
     } else if (algo_ == Algo::kQmix) {
-      mixer_.online = std::make_unique<nn::QmixMixer>(*mixer_.store, "mixer", n_, state_size_, max_batch, mseed, cfg_.qmix_embed);
-      mixer_.target = std::make_unique<nn::QmixMixer>(*mixer_.target_store, "mixer", n_, state_size_, max_batch, mseed, cfg_.qmix_embed);
+      mixer_.online = std::make_unique<nn::QmixMixer>(*mixer_.store, "mixer", n_, state_size_,
+                                                      max_batch, mseed, cfg_.qmix_embed);
+      mixer_.target = std::make_unique<nn::QmixMixer>(
+          *mixer_.target_store, "mixer", n_, state_size_, max_batch, mseed, cfg_.qmix_embed);
       nn::AdamOptions ao;
       ao.lr = static_cast<float>(cfg_.qmix_lr);
       ao.max_grad_norm = static_cast<float>(cfg_.grad_clip);
@@ -293,7 +307,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
   // the lowest task index is rethrown, whatever the thread count or timing, so that the
   // message naming the network is deterministic. Every task runs to its end.
   void RunTasks(int count, const std::function<void(int)>& fn) {
-    task_errors_.resize(static_cast<size_t>(std::max<int>(count, static_cast<int>(task_errors_.size()))));
+    task_errors_.resize(
+        static_cast<size_t>(std::max<int>(count, static_cast<int>(task_errors_.size()))));
     pool_.Run(count, [&](int t) {
       try {
         fn(t);
@@ -317,7 +332,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
   void UpdateTargets() {
     const auto tau = static_cast<float>(cfg_.tau);
     for (auto& u : uavs_) nn::SoftUpdate(*u->net->online_store, *u->net->target_store, tau);
-    if (mixer_.online && mixer_.store->Size() > 0) nn::SoftUpdate(*mixer_.store, *mixer_.target_store, tau);
+    if (mixer_.online && mixer_.store->Size() > 0)
+      nn::SoftUpdate(*mixer_.store, *mixer_.target_store, tau);
     SyncTargetCopies();
   }
 
@@ -353,7 +369,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     for (int b = 0; b < cols; ++b) {
       const TransitionId id = ids[static_cast<size_t>(b)];
       const float done = store.Terminal(id.group, id.uav) ? 1.0f : 0.0f;
-      const float y = store.Reward(id.group, id.uav) + gamma * (1 - done) * u.tmax[static_cast<size_t>(b)];
+      const float y =
+          store.Reward(id.group, id.uav) + gamma * (1 - done) * u.tmax[static_cast<size_t>(b)];
       out[static_cast<size_t>(b)] = std::abs(y - q(store.Action(id.group, id.uav), b));
     }
   }
@@ -372,7 +389,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
   }
 
   void SampleJoint() {
-    for (int b = 0; b < batch_; ++b) int_batch_[static_cast<size_t>(b)] = store_->SampleGroup(int_rng_);
+    for (int b = 0; b < batch_; ++b)
+      int_batch_[static_cast<size_t>(b)] = store_->SampleGroup(int_rng_);
   }
 
   // One primary update of UAV i on its batch, with the target blend
@@ -406,7 +424,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
       const TransitionId id = u.batch[static_cast<size_t>(b)];
       const float done = store.Terminal(id.group, id.uav) ? 1.0f : 0.0f;
       float boot = u.tmax[static_cast<size_t>(b)];
-      if (lam > 0) boot = lam * v_int_[static_cast<size_t>(i * batch_ + b)] * v_scale_ + (1 - lam) * boot;
+      if (lam > 0)
+        boot = lam * v_int_[static_cast<size_t>(i * batch_ + b)] * v_scale_ + (1 - lam) * boot;
       u.target[static_cast<size_t>(b)] = store.Reward(id.group, id.uav) + gamma * (1 - done) * boot;
       u.pred[static_cast<size_t>(b)] = q(store.Action(id.group, id.uav), b);
     }
@@ -427,7 +446,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
   void IntermediateGradIntoAgent(int j) {
     Uav& u = *uavs_[static_cast<size_t>(j)];
     const TransitionStore& store = *store_;
-    for (int b = 0; b < batch_; ++b) store.EncodeLocal(int_batch_[static_cast<size_t>(b)], j, u.x.col(b).data());
+    for (int b = 0; b < batch_; ++b)
+      store.EncodeLocal(int_batch_[static_cast<size_t>(b)], j, u.x.col(b).data());
     u.net->online.Forward(u.x.leftCols(batch_));
     u.int_dq.setZero();
     for (int b = 0; b < batch_; ++b) {
@@ -451,10 +471,12 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     const auto qt = u.net->target.Forward(u.xn.leftCols(union_count));
     MaskedMax(qt, u.mask, union_count, u.union_tmax);
     for (int k = 0; k < union_count; ++k) {
-      if (!store.Alive(union_groups_[static_cast<size_t>(k)], j)) u.union_tmax[static_cast<size_t>(k)] = 0;
+      if (!store.Alive(union_groups_[static_cast<size_t>(k)], j))
+        u.union_tmax[static_cast<size_t>(k)] = 0;
     }
     if (!want_int_q) return;
-    for (int b = 0; b < batch_; ++b) store.EncodeLocal(int_batch_[static_cast<size_t>(b)], j, u.x.col(b).data());
+    for (int b = 0; b < batch_; ++b)
+      store.EncodeLocal(int_batch_[static_cast<size_t>(b)], j, u.x.col(b).data());
     const auto q = u.net->online.Forward(u.x.leftCols(batch_));
     for (int b = 0; b < batch_; ++b) {
       const int64_t g = int_batch_[static_cast<size_t>(b)];
@@ -480,9 +502,11 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     // The union of next states the targets need: every primary batch, then the joint batch.
     int k = 0;
     for (int i = 0; i < n_; ++i) {
-      for (const TransitionId& id : uavs_[static_cast<size_t>(i)]->batch) union_groups_[static_cast<size_t>(k++)] = store_->Next(id.group);
+      for (const TransitionId& id : uavs_[static_cast<size_t>(i)]->batch)
+        union_groups_[static_cast<size_t>(k++)] = store_->Next(id.group);
     }
-    for (int b = 0; b < batch_; ++b) union_groups_[static_cast<size_t>(k++)] = store_->Next(int_batch_[static_cast<size_t>(b)]);
+    for (int b = 0; b < batch_; ++b)
+      union_groups_[static_cast<size_t>(k++)] = store_->Next(int_batch_[static_cast<size_t>(b)]);
     const int union_count = k;
     // b. target values per UAV network, then the target mixer's weights on S'.
     RunTasks(n_, [&](int j) { UnionTargets(j, union_count, true); });
@@ -491,10 +515,12 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     RunTasks(n_ + 1, [&](int set) {
       const int offset = set * batch_;
       EncodeStates(union_groups_.data() + offset, batch_, su_, offset);
-      const auto w = target_copies_[static_cast<size_t>(set)]->ComputeWeights(su_.middleCols(offset, batch_));
+      const auto w =
+          target_copies_[static_cast<size_t>(set)]->ComputeWeights(su_.middleCols(offset, batch_));
       for (int c = 0; c < batch_; ++c) {
         float v = 0;
-        for (int j = 0; j < n_; ++j) v += w(j, c) * uavs_[static_cast<size_t>(j)]->union_tmax[static_cast<size_t>(offset + c)];
+        for (int j = 0; j < n_; ++j)
+          v += w(j, c) * uavs_[static_cast<size_t>(j)]->union_tmax[static_cast<size_t>(offset + c)];
         v_int_[static_cast<size_t>(offset + c)] = v;
       }
     });
@@ -526,7 +552,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     const int offset = union_count - batch_;
     EncodeStates(int_batch_.data(), batch_, s_);
     for (int j = 0; j < n_; ++j) {
-      for (int b = 0; b < batch_; ++b) qs_(j, b) = uavs_[static_cast<size_t>(j)]->int_q[static_cast<size_t>(b)];
+      for (int b = 0; b < batch_; ++b)
+        qs_(j, b) = uavs_[static_cast<size_t>(j)]->int_q[static_cast<size_t>(b)];
     }
     const auto qint = mixer_.online->Forward(qs_, s_.leftCols(batch_));
     int_pred_.resize(static_cast<size_t>(batch_));
@@ -536,7 +563,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     for (int b = 0; b < batch_; ++b) {
       const int64_t g = int_batch_[static_cast<size_t>(b)];
       const float done = store.Terminal(g) ? 1.0f : 0.0f;
-      int_target_[static_cast<size_t>(b)] = store.JointReward(g) + gamma * (1 - done) * v_int_[static_cast<size_t>(offset + b)];
+      int_target_[static_cast<size_t>(b)] =
+          store.JointReward(g) + gamma * (1 - done) * v_int_[static_cast<size_t>(offset + b)];
       int_pred_[static_cast<size_t>(b)] = qint(0, b);
     }
     const double loss = nn::ComputeLoss(loss_, int_pred_, int_target_, int_grad_);
@@ -589,7 +617,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
   TrainStats JointStep(long long step) {
     const TransitionStore& store = *store_;
     SampleJoint();
-    for (int b = 0; b < batch_; ++b) union_groups_[static_cast<size_t>(b)] = store.Next(int_batch_[static_cast<size_t>(b)]);
+    for (int b = 0; b < batch_; ++b)
+      union_groups_[static_cast<size_t>(b)] = store.Next(int_batch_[static_cast<size_t>(b)]);
     // Per agent: target max on s'_j and the online forward on s_j, kept for backward.
     RunTasks(n_, [&](int j) { UnionTargets(j, batch_, true); });
     for (int j = 0; j < n_; ++j) {
@@ -605,7 +634,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     for (int b = 0; b < batch_; ++b) {
       const int64_t g = int_batch_[static_cast<size_t>(b)];
       const float done = store.Terminal(g) ? 1.0f : 0.0f;
-      int_target_[static_cast<size_t>(b)] = store.JointReward(g) + gamma * (1 - done) * qtot_t(0, b);
+      int_target_[static_cast<size_t>(b)] =
+          store.JointReward(g) + gamma * (1 - done) * qtot_t(0, b);
     }
     EncodeStates(int_batch_.data(), batch_, s_);
     const auto qtot = mixer_.online->Forward(qs_, s_.leftCols(batch_));
@@ -648,7 +678,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     check("cols", std::to_string(cols_));
   }
 
-  static std::string Meta(const SafetensorsFile& file, const std::string& key, const std::string& path) {
+  static std::string Meta(const SafetensorsFile& file, const std::string& key,
+                          const std::string& path) {
     auto it = file.metadata.find(key);
     if (it == file.metadata.end()) ThrowInput("{}: metadata key '{}' is missing", path, key);
     return it->second;
@@ -669,12 +700,15 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
   static void AppendAdam(const nn::Adam& adam, const std::string& prefix, SafetensorsFile& file) {
     const auto& m = adam.FirstMoment();
     const auto& v = adam.SecondMoment();
-    file.tensors[prefix + "m"] = SafetensorsTensor::FromF32({m.size()}, std::span<const float>(m.data(), static_cast<size_t>(m.size())));
-    file.tensors[prefix + "v"] = SafetensorsTensor::FromF32({v.size()}, std::span<const float>(v.data(), static_cast<size_t>(v.size())));
+    file.tensors[prefix + "m"] = SafetensorsTensor::FromF32(
+        {m.size()}, std::span<const float>(m.data(), static_cast<size_t>(m.size())));
+    file.tensors[prefix + "v"] = SafetensorsTensor::FromF32(
+        {v.size()}, std::span<const float>(v.data(), static_cast<size_t>(v.size())));
     file.metadata[prefix + "step"] = std::to_string(adam.StepCount());
   }
 
-  static void LoadAdam(const SafetensorsFile& file, const std::string& prefix, const std::string& path, nn::Adam& adam) {
+  static void LoadAdam(const SafetensorsFile& file, const std::string& prefix,
+                       const std::string& path, nn::Adam& adam) {
     auto get = [&](const std::string& name) {
       auto it = file.tensors.find(name);
       if (it == file.tensors.end() || it->second.dtype != DType::kF32 ||
@@ -682,7 +716,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
         ThrowInput("{}: optimiser tensor '{}' is missing or has the wrong size", path, name);
       }
       const std::vector<float> values = it->second.ToF32();
-      return nn::Vector(Eigen::Map<const nn::Vector>(values.data(), static_cast<Eigen::Index>(values.size())));
+      return nn::Vector(
+          Eigen::Map<const nn::Vector>(values.data(), static_cast<Eigen::Index>(values.size())));
     };
     const nn::Vector m = get(prefix + "m");
     const nn::Vector v = get(prefix + "v");

@@ -23,8 +23,8 @@ toml::table ParseToml(std::string_view text, std::string_view source) {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
-    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, b.line, b.column,
-                                 e.description()));
+    throw InputError(
+        fmt::format("{}:{}:{}: TOML syntax error: {}", source, b.line, b.column, e.description()));
   }
 }
 
@@ -51,8 +51,8 @@ void ApplyOverride(toml::table& root, std::string_view assignment) {
   while (!key.empty() && key.back() == ' ') key.pop_back();
   for (char c : key) {
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-')) {
-      ThrowInput("--set '{}': key '{}' may hold only letters, digits, '_', '-' and '.'",
-                 assignment, key);
+      ThrowInput("--set '{}': key '{}' may hold only letters, digits, '_', '-' and '.'", assignment,
+                 key);
     }
   }
   toml::table parsed;
@@ -81,8 +81,7 @@ void ApplyOverride(toml::table& root, std::string_view assignment) {
       next = table->get(part);
     }
     if (!next->is_table()) {
-      ThrowInput("--set '{}': '{}' is a value, not a table", assignment,
-                 key.substr(0, dot));
+      ThrowInput("--set '{}': '{}' is a value, not a table", assignment, key.substr(0, dot));
     }
     table = next->as_table();
     start = dot + 1;
@@ -108,8 +107,7 @@ void Reader::Fail(const toml::node& node, std::string_view key, std::string_view
                                Dotted(path_, key), got.str(), expected));
 }
 
-void Reader::OutOfRange(const toml::node& node, std::string_view key, double v,
-                        Range range) const {
+void Reader::OutOfRange(const toml::node& node, std::string_view key, double v, Range range) const {
   auto show = [](double x) {
     if (std::isinf(x)) return std::string(x < 0 ? "-inf" : "inf");
     return fmt::format("{}", x);

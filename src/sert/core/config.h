@@ -143,7 +143,7 @@ class Reader {
     out = *v;
   }
   template <class I>
-    requires std::is_integral_v<I>
+  requires std::is_integral_v<I>
   void ReadValue(const toml::node& node, std::string_view key, I& out, Range range) const {
     auto v = node.value_exact<int64_t>();
     if (!v) Fail(node, key, "an integer");
@@ -155,7 +155,7 @@ class Reader {
     out = static_cast<I>(*v);
   }
   template <class I>
-    requires std::is_integral_v<I>
+  requires std::is_integral_v<I>
   void ReadValue(const toml::node& node, std::string_view key, std::vector<I>& out,
                  Range range) const {
     const toml::array* arr = node.as_array();
@@ -168,7 +168,7 @@ class Reader {
     }
   }
   template <class I, size_t N>
-    requires std::is_integral_v<I>
+  requires std::is_integral_v<I>
   void ReadValue(const toml::node& node, std::string_view key, std::vector<std::array<I, N>>& out,
                  Range range) const {
     const toml::array* arr = node.as_array();

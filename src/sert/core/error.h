@@ -30,12 +30,12 @@ template <typename... Args>
 }
 
 // Internal invariant: a failure is a bug, not bad input.
-#define SERT_CHECK(cond)                                                                   \
-  do {                                                                                     \
-    if (!(cond)) {                                                                         \
-      throw std::logic_error(fmt::format("internal check failed: {} ({}:{})", #cond,       \
-                                         __FILE__, __LINE__));                             \
-    }                                                                                      \
+#define SERT_CHECK(cond)                                                                \
+  do {                                                                                  \
+    if (!(cond)) {                                                                      \
+      throw std::logic_error(                                                           \
+          fmt::format("internal check failed: {} ({}:{})", #cond, __FILE__, __LINE__)); \
+    }                                                                                   \
   } while (false)
 
 }  // namespace sert

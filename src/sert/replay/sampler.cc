@@ -45,27 +45,29 @@ TierSizes ComputeTierSizes(const ReplayConfig& cfg, int pool) {
   return t;
 }
 
-Sampler::Sampler(const ReplayConfig& cfg, const TransitionStore& store)
-    : cfg_(cfg), store_(store) {
+Sampler::Sampler(const ReplayConfig& cfg, const TransitionStore& store) : cfg_(cfg), store_(store) {
   if (!IsSampler(cfg_.sampler)) {
-    ThrowInput("config error: replay.sampler = \"{}\" is not one of: similarity, "
-               "shared_uniform, independent",
-               cfg_.sampler);
+    ThrowInput(
+        "config error: replay.sampler = \"{}\" is not one of: similarity, "
+        "shared_uniform, independent",
+        cfg_.sampler);
   }
   if (cfg_.candidates < 1) {
     ThrowInput("config error: replay.candidates = {} must be at least 1", cfg_.candidates);
   }
   if (!(cfg_.similar_fraction > 0 && cfg_.less_similar_fraction >= 0 &&
         cfg_.similar_fraction + cfg_.less_similar_fraction <= 1 + 1e-9)) {
-    ThrowInput("config error: replay.similar_fraction = {} and replay.less_similar_fraction = {} "
-               "must be positive and sum to at most 1",
-               cfg_.similar_fraction, cfg_.less_similar_fraction);
+    ThrowInput(
+        "config error: replay.similar_fraction = {} and replay.less_similar_fraction = {} "
+        "must be positive and sum to at most 1",
+        cfg_.similar_fraction, cfg_.less_similar_fraction);
   }
   if (!(cfg_.p_similar >= 0 && cfg_.p_less_similar >= 0 &&
         cfg_.p_similar + cfg_.p_less_similar <= 1 + 1e-9)) {
-    ThrowInput("config error: replay.p_similar = {} and replay.p_less_similar = {} must be "
-               "non-negative and sum to at most 1",
-               cfg_.p_similar, cfg_.p_less_similar);
+    ThrowInput(
+        "config error: replay.p_similar = {} and replay.p_less_similar = {} must be "
+        "non-negative and sum to at most 1",
+        cfg_.p_similar, cfg_.p_less_similar);
   }
 }
 
@@ -140,7 +142,7 @@ void Sampler::SampleBatch(int uav, const float* current_state, TdErrorFn* td, Rn
   candidates_.clear();
   for (size_t s = 0; s < slots; ++s) {
     const double u = rng.Uniform();
-    Tier tier = u < cfg_.p_similar                        ? Tier::kSimilar
+    Tier tier = u < cfg_.p_similar                         ? Tier::kSimilar
                 : u < cfg_.p_similar + cfg_.p_less_similar ? Tier::kLessSimilar
                                                            : Tier::kNonSimilar;
     if ((tier == Tier::kLessSimilar && tiers.less_similar == 0) ||

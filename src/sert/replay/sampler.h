@@ -26,13 +26,13 @@
 namespace sert::replay {
 
 struct ReplayConfig {
-  std::string sampler = "similarity";  // similarity | shared_uniform | independent
-  int64_t capacity = 1'000'000;        // UAV-transitions (Table 1)
-  int candidates = 100;                // pool drawn from the shared buffer
-  double similar_fraction = 0.10;      // top tier
+  std::string sampler = "similarity";   // similarity | shared_uniform | independent
+  int64_t capacity = 1'000'000;         // UAV-transitions (Table 1)
+  int candidates = 100;                 // pool drawn from the shared buffer
+  double similar_fraction = 0.10;       // top tier
   double less_similar_fraction = 0.20;  // next tier
   double p_similar = 0.80;
-  double p_less_similar = 0.15;        // p_non_similar = 1 - the two
+  double p_less_similar = 0.15;  // p_non_similar = 1 - the two
   double non_similar_td_threshold = 1.0;
 
   template <class V>

@@ -23,7 +23,7 @@ namespace sert::replay {
 
 namespace {
 
-constexpr int kMaxSide = 255;       // positions are bytes; 255 means "none"
+constexpr int kMaxSide = 255;  // positions are bytes; 255 means "none"
 constexpr uint8_t kNoByte = 255;
 constexpr int kMaxCells = kMaxSide * kMaxSide;
 constexpr int kMaxRejections = 1024;  // then an exact scan (keeps draws uniform)
@@ -153,17 +153,16 @@ void Snapshot(const Env& env, int uav, ObsKind kind, int cells, uint8_t* rec) {
     Pos t = world::kNoPos;
     if (j < uav) {
       const Pos pending = env.PendingTarget(j);
-      const bool seen = kind == ObsKind::kLocal
-                            ? env.Hears(uav, j)
-                            : env.alive(j) && WithinRadius(env.pos(j), self, r);
+      const bool seen = kind == ObsKind::kLocal ? env.Hears(uav, j)
+                                                : env.alive(j) && WithinRadius(env.pos(j), self, r);
       if (pending.Valid() && seen) t = pending;
     }
     PutPos(targets + 2 * j, t);
   }
   PutU16(rec + StepOffset(cells, n), static_cast<uint16_t>(env.step()));
   rec[ActionOffset(cells, n)] = static_cast<uint8_t>(env.LegalMask(uav) << 4);
-  rec[FlagsOffset(cells, n)] = static_cast<uint8_t>((env.alive(uav) ? kAlive : 0) |
-                                                    (env.connected(uav) ? kConnected : 0));
+  rec[FlagsOffset(cells, n)] =
+      static_cast<uint8_t>((env.alive(uav) ? kAlive : 0) | (env.connected(uav) ? kConnected : 0));
   const float zero = 0;
   std::memcpy(rec + RewardOffset(cells, n), &zero, sizeof zero);
 }
@@ -173,9 +172,10 @@ void Snapshot(const Env& env, int uav, ObsKind kind, int cells, uint8_t* rec) {
 TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind)
     : rows_(rows), cols_(cols), cells_(rows * cols), uavs_(uavs), kind_(kind) {
   if (rows < 1 || cols < 1 || rows > kMaxSide || cols > kMaxSide) {
-    ThrowInput("replay: a {}x{} grid does not fit the compact replay store (1 to {} cells per "
-               "side)",
-               rows, cols, kMaxSide);
+    ThrowInput(
+        "replay: a {}x{} grid does not fit the compact replay store (1 to {} cells per "
+        "side)",
+        rows, cols, kMaxSide);
   }
   if (uavs < 1 || uavs > world::kMaxUavs) {
     ThrowInput("replay: {} UAVs do not fit the compact replay store (1 to {})", uavs,
@@ -212,9 +212,10 @@ const uint8_t* TransitionStore::Record(int64_t group, int uav) const {
 
 void TransitionStore::Stage(const Env& env, int uav) {
   if (env.rows() != rows_ || env.cols() != cols_ || env.num_uavs() != uavs_) {
-    ThrowInput("replay: the store holds {}x{} grids with {} UAVs, the environment has {}x{} "
-               "with {}",
-               rows_, cols_, uavs_, env.rows(), env.cols(), env.num_uavs());
+    ThrowInput(
+        "replay: the store holds {}x{} grids with {} UAVs, the environment has {}x{} "
+        "with {}",
+        rows_, cols_, uavs_, env.rows(), env.cols(), env.num_uavs());
   }
   SERT_CHECK(uav >= 0 && uav < uavs_);
   const int max_steps = env.world().max_steps();
@@ -223,9 +224,10 @@ void TransitionStore::Stage(const Env& env, int uav) {
                std::numeric_limits<uint16_t>::max());
   }
   if (max_steps_ != 0 && max_steps != max_steps_) {
-    ThrowInput("replay: the scenario's endurance changed from {} to {} steps; one replay store "
-               "serves one endurance",
-               max_steps_, max_steps);
+    ThrowInput(
+        "replay: the scenario's endurance changed from {} to {} steps; one replay store "
+        "serves one endurance",
+        max_steps_, max_steps);
   }
   max_steps_ = max_steps;
   Snapshot(env, uav, kind_, cells_, &staging_[static_cast<size_t>(uav * record_bytes_)]);
@@ -420,8 +422,8 @@ void TransitionStore::EncodeLocal(int64_t group, int uav, float* out) const {
   }
   v.others = others;
   v.targets = targets;
-  v.endurance_left = 1.0f - static_cast<float>(GetU16(rec + slot.step)) /
-                                static_cast<float>(max_steps_);
+  v.endurance_left =
+      1.0f - static_cast<float>(GetU16(rec + slot.step)) / static_cast<float>(max_steps_);
   v.connected = (rec[slot.flags] & kConnected) != 0;
   world::EncodeLocal(v, out);
 }
@@ -496,10 +498,11 @@ void TransitionStore::Load(const uint8_t* data, size_t size, const std::string& 
   const int64_t capacity_groups = r.I64();
   if (rows != rows_ || cols != cols_ || uavs != uavs_ || kind != static_cast<int64_t>(kind_) ||
       record_bytes != record_bytes_ || capacity_groups != capacity_groups_) {
-    ThrowInput("{}: replay buffer of a {}x{} grid, {} UAVs, kind {}, {} groups of {}-byte records "
-               "does not match this store ({}x{}, {} UAVs, {} observations, {} groups of {} bytes)",
-               source, rows, cols, uavs, kind, capacity_groups, record_bytes, rows_, cols_, uavs_,
-               KindName(kind_), capacity_groups_, record_bytes_);
+    ThrowInput(
+        "{}: replay buffer of a {}x{} grid, {} UAVs, kind {}, {} groups of {}-byte records "
+        "does not match this store ({}x{}, {} UAVs, {} observations, {} groups of {} bytes)",
+        source, rows, cols, uavs, kind, capacity_groups, record_bytes, rows_, cols_, uavs_,
+        KindName(kind_), capacity_groups_, record_bytes_);
   }
   const int64_t max_steps = r.I64();
   const int64_t head = r.I64();
@@ -507,8 +510,8 @@ void TransitionStore::Load(const uint8_t* data, size_t size, const std::string& 
   if (max_steps < 0 || max_steps > std::numeric_limits<uint16_t>::max() || head < 0 ||
       head >= capacity_groups_ || written < 0 || written > capacity_groups_ ||
       (written < capacity_groups_ && written != head) || (written > 0 && max_steps == 0)) {
-    ThrowInput("{}: corrupt replay buffer (max_steps {}, head {}, written {}, capacity {})",
-               source, max_steps, head, written, capacity_groups_);
+    ThrowInput("{}: corrupt replay buffer (max_steps {}, head {}, written {}, capacity {})", source,
+               max_steps, head, written, capacity_groups_);
   }
   const size_t group_bytes = static_cast<size_t>(uavs_ * record_bytes_);
   const uint8_t* staged = r.Bytes(staged_.size());
@@ -536,8 +539,7 @@ void TransitionStore::Load(const uint8_t* data, size_t size, const std::string& 
       const uint8_t* rec = records + (g * uavs_ + u) * record_bytes_;
       check_positions(rec);
       if (!GetPos(rec + slot.positions + 2 * u).Valid()) {
-        ThrowInput("{}: corrupt replay buffer (group {} has no position for UAV {})", source, g,
-                   u);
+        ThrowInput("{}: corrupt replay buffer (group {} has no position for UAV {})", source, g, u);
       }
     }
     if ((records[g * uavs_ * record_bytes_ + slot.flags] & kFinal) != 0) ++finals;

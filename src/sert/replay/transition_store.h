@@ -73,8 +73,8 @@ class TransitionStore {
   // Uniform draws (rejection over final groups, the newest group and failed UAVs); the
   // store must hold at least one transition.
   int64_t SampleGroup(Rng& rng) const;
-  TransitionId SampleShared(Rng& rng) const;          // any UAV's transition
-  TransitionId SampleOwn(int uav, Rng& rng) const;    // UAV `uav`'s own transitions
+  TransitionId SampleShared(Rng& rng) const;        // any UAV's transition
+  TransitionId SampleOwn(int uav, Rng& rng) const;  // UAV `uav`'s own transitions
   bool Alive(int64_t group, int uav) const;
   int Action(int64_t group, int uav) const;
   float Reward(int64_t group, int uav) const;
@@ -82,7 +82,7 @@ class TransitionStore {
   bool Terminal(int64_t group) const;      // no bootstrap
   // No bootstrap for UAV `uav`'s own transition: Terminal(group), or the UAV failed in it.
   bool Terminal(int64_t group, int uav) const;
-  int64_t Next(int64_t group) const;       // the next group (ring successor)
+  int64_t Next(int64_t group) const;  // the next group (ring successor)
 
   // Encoders into caller-owned buffers (no allocation).
   void EncodeLocal(int64_t group, int uav, float* out) const;

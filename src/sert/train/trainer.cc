@@ -58,8 +58,7 @@ RunConfig Resolve(RunConfig cfg, const std::string& base_dir) {
 }
 
 void WriteRunJson(const std::string& run_dir, const RunConfig& cfg, const world::World& w,
-                  const std::string& status, const LoopState& loop,
-                  const std::string& error = "") {
+                  const std::string& status, const LoopState& loop, const std::string& error = "") {
   nlohmann::json j;
   j["algo"] = cfg.learner.algo;
   j["seed"] = cfg.train.seed;
@@ -108,38 +107,38 @@ class Loop {
     const std::string text = ReadFile(dir / "loop.json");
     nlohmann::json j;
     try {
-        j = nlohmann::json::parse(text);
-        loop_.episode = j.at("episode").get<int>();
-        loop_.env_steps = j.at("env_steps").get<long long>();
-        loop_.act_rng = j.at("act_rng").get<std::array<uint64_t, 4>>();
-        loop_.wall_s = j.at("wall_s").get<double>();
-        for (int s : j.at("recent_success")) loop_.recent_success.push_back(s);
-        curve_ = j.at("curve").get<std::string>();
-      } catch (const nlohmann::json::exception& e) {
-        ThrowInput("{}: malformed checkpoint loop state: {}", (dir / "loop.json").string(), e.what());
-      }
-      act_rng_.SetState(loop_.act_rng);
-      checkpoint_episode_ = loop_.episode;
-      learner_->LoadState((dir / "learner.safetensors").string());
-      const std::string replay = ReadFile(dir / "replay.bin");
-      store_.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(),
-                  (dir / "replay.bin").string());
+      j = nlohmann::json::parse(text);
+      loop_.episode = j.at("episode").get<int>();
+      loop_.env_steps = j.at("env_steps").get<long long>();
+      loop_.act_rng = j.at("act_rng").get<std::array<uint64_t, 4>>();
+      loop_.wall_s = j.at("wall_s").get<double>();
+      for (int s : j.at("recent_success")) loop_.recent_success.push_back(s);
+      curve_ = j.at("curve").get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      ThrowInput("{}: malformed checkpoint loop state: {}", (dir / "loop.json").string(), e.what());
     }
+    act_rng_.SetState(loop_.act_rng);
+    checkpoint_episode_ = loop_.episode;
+    learner_->LoadState((dir / "learner.safetensors").string());
+    const std::string replay = ReadFile(dir / "replay.bin");
+    store_.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(),
+                (dir / "replay.bin").string());
+  }
 
-    TrainOutcome Run() {
-      const auto t0 = std::chrono::steady_clock::now();
-      const double wall_before = loop_.wall_s;
-      auto wall = [&] {
-        return wall_before +
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      };
-      const int total = cfg_.train.episodes;
-      Progress progress(fmt::format("train {}", cfg_.learner.algo), total,
-                        options_.progress && ::isatty(1) != 0);
-      const auto& lc = cfg_.learner;
-      const uint64_t seed = static_cast<uint64_t>(cfg_.train.seed);
-      int this_call = 0;
-      try {
+  TrainOutcome Run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double wall_before = loop_.wall_s;
+    auto wall = [&] {
+      return wall_before +
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    const int total = cfg_.train.episodes;
+    Progress progress(fmt::format("train {}", cfg_.learner.algo), total,
+                      options_.progress && ::isatty(1) != 0);
+    const auto& lc = cfg_.learner;
+    const uint64_t seed = static_cast<uint64_t>(cfg_.train.seed);
+    int this_call = 0;
+    try {
       while (loop_.episode < total) {
         // ---- reset ----
         env_.Reset(planners::EpisodeSeed(seed, loop_.episode));
@@ -159,7 +158,8 @@ class Loop {
           store_.Commit(env_);
           ++loop_.env_steps;
           // ---- sample, update, sync targets (inside TrainStep) ----
-          if (store_.num_transitions() >= lc.learning_starts && loop_.env_steps % lc.train_every == 0) {
+          if (store_.num_transitions() >= lc.learning_starts &&
+              loop_.env_steps % lc.train_every == 0) {
             const agents::TrainStats s = learner_->TrainStep(store_, env_);
             if (s.trained) {
               loss_sum += s.primary_loss;
@@ -174,12 +174,12 @@ class Loop {
         const double lb_s = lb.steps * world_->dt_s();
         m.lb_gap = planners::LowerBoundGap(m.coverage_time_s, lb_s);
         const double nan = std::numeric_limits<double>::quiet_NaN();
-        curve_ += fmt::format("{},{},{:.4f},{},{},{},{:.4f},{:.4f},{:.4f},{},{},{}\n",
-                              loop_.episode, m.steps, m.joint_return, m.coverage_time_s,
-                              m.overlap_cells, m.success ? 1 : 0, m.covered_fraction, m.lb_gap,
-                              epsilon, FormatLoss(loss_n ? loss_sum / loss_n : nan),
-                              FormatLoss(loss_n && lc.algo == "sert-dqn" ? int_loss_sum / loss_n : nan),
-                              learner_->train_steps());
+        curve_ += fmt::format(
+            "{},{},{:.4f},{},{},{},{:.4f},{:.4f},{:.4f},{},{},{}\n", loop_.episode, m.steps,
+            m.joint_return, m.coverage_time_s, m.overlap_cells, m.success ? 1 : 0,
+            m.covered_fraction, m.lb_gap, epsilon, FormatLoss(loss_n ? loss_sum / loss_n : nan),
+            FormatLoss(loss_n && lc.algo == "sert-dqn" ? int_loss_sum / loss_n : nan),
+            learner_->train_steps());
         loop_.recent_success.push_back(m.success ? 1 : 0);
         if (loop_.recent_success.size() > 100) loop_.recent_success.pop_front();
         ++loop_.episode;
@@ -236,9 +236,9 @@ class Loop {
         if (!std::isfinite(v)) {
           std::error_code ec;
           fs::remove_all(tmp, ec);
-          throw NumericError(fmt::format(
-              "training diverged: learner tensor '{}' holds {} after training step {}", name, v,
-              learner_->train_steps()));
+          throw NumericError(
+              fmt::format("training diverged: learner tensor '{}' holds {} after training step {}",
+                          name, v, learner_->train_steps()));
         }
       }
     }
@@ -267,7 +267,8 @@ class Loop {
     j["env_steps"] = loop_.env_steps;
     j["act_rng"] = loop_.act_rng;
     j["wall_s"] = loop_.wall_s;
-    j["recent_success"] = std::vector<int>(loop_.recent_success.begin(), loop_.recent_success.end());
+    j["recent_success"] =
+        std::vector<int>(loop_.recent_success.begin(), loop_.recent_success.end());
     j["curve"] = curve_;
     WriteFileAtomic(tmp / "loop.json", j.dump());
     fs::remove_all(old, ec);

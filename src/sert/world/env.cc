@@ -409,7 +409,8 @@ void Env::UpdateLinks() {
       if (alive_[static_cast<size_t>(i)] == 0) continue;
       for (int j = i + 1; j < n_; ++j) {
         if (alive_[static_cast<size_t>(j)] == 0) continue;
-        if (dist_m(pos_[static_cast<size_t>(i)], pos_[static_cast<size_t>(j)]) <= comms.peer_range_m) {
+        if (dist_m(pos_[static_cast<size_t>(i)], pos_[static_cast<size_t>(j)]) <=
+            comms.peer_range_m) {
           unite(i, j);
         }
       }
@@ -425,7 +426,8 @@ void Env::Exchange() {
   const auto cells = static_cast<size_t>(cells_);
   // Everyone knows its own position.
   for (int i = 0; i < n_; ++i) {
-    known_pos_[static_cast<size_t>(i * n_ + i)] = alive_[static_cast<size_t>(i)] ? pos_[static_cast<size_t>(i)] : kNoPos;
+    known_pos_[static_cast<size_t>(i * n_ + i)] =
+        alive_[static_cast<size_t>(i)] ? pos_[static_cast<size_t>(i)] : kNoPos;
   }
   for (int g = 0; g <= n_; ++g) {
     // Members of group g (a group is named by its union-find root).
@@ -449,7 +451,8 @@ void Env::Exchange() {
     }
     // Positions: members learn each other's; with the UGV, also its last-known positions.
     if (with_ugv) {
-      for (int k = 0; k < count; ++k) ugv_pos_[static_cast<size_t>(members[k])] = pos_[static_cast<size_t>(members[k])];
+      for (int k = 0; k < count; ++k)
+        ugv_pos_[static_cast<size_t>(members[k])] = pos_[static_cast<size_t>(members[k])];
     }
     for (int a = 0; a < count; ++a) {
       const int i = members[a];
@@ -507,7 +510,9 @@ void Env::Fail(int uav) {
 }
 
 float Env::CoveredFraction() const {
-  return cells_to_cover_ > 0 ? static_cast<float>(covered_count_) / static_cast<float>(cells_to_cover_) : 1.0f;
+  return cells_to_cover_ > 0
+             ? static_cast<float>(covered_count_) / static_cast<float>(cells_to_cover_)
+             : 1.0f;
 }
 
 void Env::FinishEpisodeIfDone() {
@@ -523,7 +528,8 @@ void Env::FinishEpisodeIfDone() {
   const double dt = world_->dt_s();
   metrics_.coverage_time_s = step_ * dt;
   metrics_.return_leg_s = 0;
-  if (success && world_->config().rules.finish_on_edge) metrics_.return_leg_s = ReturnLegSteps() * dt;
+  if (success && world_->config().rules.finish_on_edge)
+    metrics_.return_leg_s = ReturnLegSteps() * dt;
   metrics_.mission_time_s = metrics_.coverage_time_s + metrics_.return_leg_s;
   metrics_.covered_cells = covered_count_;
   // In double: the float of the coverage curve would show 0.8 as 0.80000001.

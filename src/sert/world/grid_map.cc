@@ -32,7 +32,8 @@ void GridMap::AddRandomObstacles(int count, const std::vector<Pos>& keep_free, R
   }
   // Partial Fisher-Yates: the first `count` candidates become obstacles.
   for (int k = 0; k < count; ++k) {
-    const auto j = k + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(candidates.size() - k)));
+    const auto j =
+        k + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(candidates.size() - k)));
     std::swap(candidates[static_cast<size_t>(k)], candidates[static_cast<size_t>(j)]);
     blocked_[static_cast<size_t>(candidates[static_cast<size_t>(k)])] = 1;
   }
@@ -101,8 +102,8 @@ GridMap ParseMovingAi(const std::vector<std::string_view>& lines, std::string_vi
   if (lines[3] != "map") ThrowInput("{}:4:1: expected 'map', found '{}'", source, lines[3]);
   const int found_rows = static_cast<int>(lines.size()) - 4;
   if (found_rows < height) {
-    ThrowInput("{}:{}:1: the map ends after {} rows, header says height {}", source,
-               found_rows + 5, found_rows, height);
+    ThrowInput("{}:{}:1: the map ends after {} rows, header says height {}", source, found_rows + 5,
+               found_rows, height);
   }
   if (found_rows > height) {
     ThrowInput("{}:{}:1: extra row: header says height {} but the map has {} rows", source,
@@ -120,11 +121,19 @@ GridMap ParseMovingAi(const std::vector<std::string_view>& lines, std::string_vi
       const char ch = row[static_cast<size_t>(c)];
       const Pos p{static_cast<int16_t>(r), static_cast<int16_t>(c)};
       switch (ch) {
-        case '.': case 'G': break;
-        case '@': case 'O': case 'T': case 'W': case 'S': map.SetBlocked(p, true); break;
+        case '.':
+        case 'G':
+          break;
+        case '@':
+        case 'O':
+        case 'T':
+        case 'W':
+        case 'S':
+          map.SetBlocked(p, true);
+          break;
         default:
-          ThrowInput("{}:{}:{}: unknown MovingAI cell '{}' (expected one of . G @ O T W S)",
-                     source, line_no, c + 1, ch);
+          ThrowInput("{}:{}:{}: unknown MovingAI cell '{}' (expected one of . G @ O T W S)", source,
+                     line_no, c + 1, ch);
       }
     }
   }
@@ -153,12 +162,17 @@ GridMap ParseAscii(const std::vector<std::string_view>& lines, std::string_view 
     for (int c = 0; c < cols; ++c) {
       const Pos p{static_cast<int16_t>(r), static_cast<int16_t>(c)};
       switch (row[static_cast<size_t>(c)]) {
-        case '.': break;
-        case '#': map.SetBlocked(p, true); break;
-        case 'U': starts.push_back(p); break;
+        case '.':
+          break;
+        case '#':
+          map.SetBlocked(p, true);
+          break;
+        case 'U':
+          starts.push_back(p);
+          break;
         default:
-          ThrowInput("{}:{}:{}: unknown cell '{}' (expected '.', '#' or 'U')", source, r + 1,
-                     c + 1, row[static_cast<size_t>(c)]);
+          ThrowInput("{}:{}:{}: unknown cell '{}' (expected '.', '#' or 'U')", source, r + 1, c + 1,
+                     row[static_cast<size_t>(c)]);
       }
     }
   }

@@ -18,8 +18,8 @@ struct EpisodeMetrics {
   double coverage_time_s = 0;  // when the last free cell was first covered (else: end time)
   double mission_time_s = 0;   // coverage time + the return-to-edge leg
   double return_leg_s = 0;
-  int cells_to_cover = 0;      // free cells reachable from a start
-  int unreachable_cells = 0;   // free cells walled in (excluded)
+  int cells_to_cover = 0;     // free cells reachable from a start
+  int unreachable_cells = 0;  // free cells walled in (excluded)
   int covered_cells = 0;
   double covered_fraction = 0;
   int overlap_cells = 0;  // entries into already covered cells (ground truth)
@@ -27,10 +27,10 @@ struct EpisodeMetrics {
   int collisions_uav = 0;
   int collisions_obstacle = 0;
   int uavs_failed = 0;
-  double joint_return = 0;  // sum over steps of R = sum_i r_i
-  std::vector<int> new_cells_per_uav;           // cells each UAV first covered by a move
+  double joint_return = 0;             // sum over steps of R = sum_i r_i
+  std::vector<int> new_cells_per_uav;  // cells each UAV first covered by a move
   std::vector<int> overlap_per_uav;
-  std::vector<double> effective_coverage_m2;    // (cover - overlap) area, paper §3.1.3
+  std::vector<double> effective_coverage_m2;  // (cover - overlap) area, paper §3.1.3
   std::vector<double> path_length_m;
   std::vector<int> steps_disconnected;
   std::vector<float> coverage_curve;  // covered fraction after each step; [0] after reset

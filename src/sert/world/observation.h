@@ -46,7 +46,7 @@ struct GlobalView {
   int rows = 0;
   int cols = 0;
   int uavs = 0;
-  const uint8_t* cdm = nullptr;  // the UGV's merged CDM
+  const uint8_t* cdm = nullptr;    // the UGV's merged CDM
   const Pos* positions = nullptr;  // per UAV slot; kNoPos for a failed UAV
   float endurance_left = 1;
 };

@@ -49,15 +49,14 @@ void ValidateScenario(const ScenarioConfig& cfg) {
   for (size_t k = 0; k < f.comm_loss.size(); ++k) {
     const auto& w = f.comm_loss[k];
     if (w.end_step <= w.start_step) {
-      ThrowInput("config error: faults.comm_loss[{}]: end_step = {} must exceed start_step = {}",
-                 k, w.end_step, w.start_step);
+      ThrowInput("config error: faults.comm_loss[{}]: end_step = {} must exceed start_step = {}", k,
+                 w.end_step, w.start_step);
     }
   }
   for (size_t k = 0; k < f.failure.size(); ++k) {
     const auto& s = f.failure[k];
     if ((s.at_step >= 0) == (s.after_cells >= 0)) {
-      ThrowInput("config error: faults.failure[{}]: set exactly one of at_step and after_cells",
-                 k);
+      ThrowInput("config error: faults.failure[{}]: set exactly one of at_step and after_cells", k);
     }
   }
   if (!cfg.comms.ugv_cell.empty() && cfg.comms.ugv_cell.size() != 2) {

@@ -25,11 +25,11 @@ namespace sert::world {
 using config::Range;
 
 struct AreaConfig {
-  double width_m = 1000;          // target area width (paper §5.1: 1000 m)
-  double height_m = 1000;         // target area height
-  double cell_m = 200;            // cell side (paper §5.1: 200 m)
-  bool cell_from_camera = false;  // derive cell_m = sqrt(2) * altitude * tan(half angle)
-  double altitude_m = 100;        // flight height H (paper §3.1)
+  double width_m = 1000;              // target area width (paper §5.1: 1000 m)
+  double height_m = 1000;             // target area height
+  double cell_m = 200;                // cell side (paper §5.1: 200 m)
+  bool cell_from_camera = false;      // derive cell_m = sqrt(2) * altitude * tan(half angle)
+  double altitude_m = 100;            // flight height H (paper §3.1)
   double camera_half_angle_deg = 45;  // aerial photography angle phi
 
   template <class V>
@@ -58,11 +58,11 @@ struct MapConfig {
 };
 
 struct FleetConfig {
-  int uavs = 2;                           // fleet size N
+  int uavs = 2;                            // fleet size N
   std::vector<std::array<int, 2>> starts;  // [row, col] per UAV; empty: random each episode
-  double speed_mps = 20;                  // paper §5.1
-  double endurance_s = 1800;              // 30 min (paper §5.1)
-  int sense_radius = 1;                   // Chebyshev radius of obstacle sensing
+  double speed_mps = 20;                   // paper §5.1
+  double endurance_s = 1800;               // 30 min (paper §5.1)
+  int sense_radius = 1;                    // Chebyshev radius of obstacle sensing
 
   template <class V>
   void Visit(V& v) {
@@ -97,8 +97,7 @@ struct CommsConfig {
     v.Field("ugv_path", ugv_path, "UGV path, one cell per step", Range{0, 4095});
     v.Field("ugv_range_m", ugv_range_m, "UAV-UGV radio range in metres; 0: unlimited",
             Range{0, 1e9});
-    v.Field("peer_range_m", peer_range_m, "UAV-UAV radio range in metres; 0: off",
-            Range{0, 1e9});
+    v.Field("peer_range_m", peer_range_m, "UAV-UAV radio range in metres; 0: off", Range{0, 1e9});
   }
 };
 
@@ -181,8 +180,8 @@ struct FaultConfig {
             "shortest random loss window in steps", Range{1, 1e6});
     v.Field("random_comm_loss_max_steps", random_comm_loss_max_steps,
             "longest random loss window in steps", Range{1, 1e6});
-    v.Field("random_failure_rate", random_failure_rate,
-            "probability per UAV and step of a failure", Range{0, 1});
+    v.Field("random_failure_rate", random_failure_rate, "probability per UAV and step of a failure",
+            Range{0, 1});
   }
   bool Any() const {
     return !comm_loss.empty() || !failure.empty() || random_comm_loss_rate > 0 ||

@@ -32,10 +32,14 @@ inline constexpr int kMaxUavs = 8;
 
 inline Pos Apply(Pos p, Move m) {
   switch (m) {
-    case Move::kUp: return {static_cast<int16_t>(p.row - 1), p.col};
-    case Move::kDown: return {static_cast<int16_t>(p.row + 1), p.col};
-    case Move::kLeft: return {p.row, static_cast<int16_t>(p.col - 1)};
-    case Move::kRight: return {p.row, static_cast<int16_t>(p.col + 1)};
+    case Move::kUp:
+      return {static_cast<int16_t>(p.row - 1), p.col};
+    case Move::kDown:
+      return {static_cast<int16_t>(p.row + 1), p.col};
+    case Move::kLeft:
+      return {p.row, static_cast<int16_t>(p.col - 1)};
+    case Move::kRight:
+      return {p.row, static_cast<int16_t>(p.col + 1)};
   }
   return p;
 }

@@ -23,8 +23,8 @@ std::string ResolveMapPath(const std::string& file, const std::string& base_dir)
 
 Pos CheckCell(const GridMap& map, int row, int col, const std::string& key) {
   if (row < 0 || col < 0 || row >= map.rows() || col >= map.cols()) {
-    ThrowInput("config error: {} = [{}, {}] lies outside the {}x{} grid", key, row, col,
-               map.rows(), map.cols());
+    ThrowInput("config error: {} = [{}, {}] lies outside the {}x{} grid", key, row, col, map.rows(),
+               map.cols());
   }
   return {static_cast<int16_t>(row), static_cast<int16_t>(col)};
 }
@@ -59,8 +59,9 @@ std::shared_ptr<const World> World::Make(const ScenarioConfig& cfg, const std::s
     // Start cells in the map fix the fleet size and the starts (DESIGN.md §2).
     w->starts_ = map.starts();
     w->num_uavs_ = static_cast<int>(w->starts_.size());
-    if (w->num_uavs_ > 8) ThrowInput("map '{}' marks {} start cells; at most 8 UAVs are supported",
-                                     cfg.map.file, w->num_uavs_);
+    if (w->num_uavs_ > 8)
+      ThrowInput("map '{}' marks {} start cells; at most 8 UAVs are supported", cfg.map.file,
+                 w->num_uavs_);
   } else if (!cfg.fleet.starts.empty()) {
     if (static_cast<int>(cfg.fleet.starts.size()) != cfg.fleet.uavs) {
       ThrowInput("config error: fleet.starts has {} cells but fleet.uavs = {}",
@@ -69,9 +70,11 @@ std::shared_ptr<const World> World::Make(const ScenarioConfig& cfg, const std::s
     for (size_t i = 0; i < cfg.fleet.starts.size(); ++i) {
       const auto [r, c] = cfg.fleet.starts[i];
       const Pos p = CheckCell(map, r, c, fmt::format("fleet.starts[{}]", i));
-      if (map.Blocked(p)) ThrowInput("config error: fleet.starts[{}] = [{}, {}] is an obstacle", i, r, c);
+      if (map.Blocked(p))
+        ThrowInput("config error: fleet.starts[{}] = [{}, {}] is an obstacle", i, r, c);
       for (size_t j = 0; j < i; ++j) {
-        if (w->starts_[j] == p) ThrowInput("config error: fleet.starts[{}] repeats fleet.starts[{}]", i, j);
+        if (w->starts_[j] == p)
+          ThrowInput("config error: fleet.starts[{}] repeats fleet.starts[{}]", i, j);
       }
       w->starts_.push_back(p);
     }
@@ -92,9 +95,11 @@ std::shared_ptr<const World> World::Make(const ScenarioConfig& cfg, const std::s
                cfg.fleet.endurance_s, w->dt_s_);
   }
   if (!cfg.comms.ugv_cell.empty()) {
-    w->ugv_path_.push_back(CheckCell(map, cfg.comms.ugv_cell[0], cfg.comms.ugv_cell[1], "comms.ugv_cell"));
+    w->ugv_path_.push_back(
+        CheckCell(map, cfg.comms.ugv_cell[0], cfg.comms.ugv_cell[1], "comms.ugv_cell"));
   } else if (cfg.comms.ugv_path.empty()) {
-    w->ugv_path_.push_back({static_cast<int16_t>(map.rows() / 2), static_cast<int16_t>(map.cols() / 2)});
+    w->ugv_path_.push_back(
+        {static_cast<int16_t>(map.rows() / 2), static_cast<int16_t>(map.cols() / 2)});
   }
   for (size_t i = 0; i < cfg.comms.ugv_path.size(); ++i) {
     const auto [r, c] = cfg.comms.ugv_path[i];
