@@ -354,14 +354,7 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     Uav& u = *uavs_[static_cast<size_t>(uav)];
     const TransitionStore& store = *store_;
     const int cols = static_cast<int>(ids.size());
-    for (int b = 0; b < cols; ++b) {
-      const TransitionId id = ids[static_cast<size_t>(b)];
-      const int64_t next = store.Next(id.group);
-      store.EncodeLocal(id.group, id.uav, u.x.col(b).data());
-      store.EncodeLocal(next, id.uav, u.xn.col(b).data());
-      const uint8_t legal = store.LegalMask(next, id.uav);
-      for (int a = 0; a < kActions; ++a) u.mask(a, b) = static_cast<uint8_t>(legal >> a & 1);
-    }
+    EncodeTransitions(u, ids);
     const auto q = u.net->online.Forward(u.x.leftCols(cols));
     const auto qt = u.net->target.Forward(u.xn.leftCols(cols));
     MaskedMax(qt, u.mask, cols, u.tmax);
@@ -399,19 +392,26 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
   // dL_int/dθ_i (dqs_copy_, from IntermediateUpdate) is added to the primary loss's gradient
   // and the network takes ONE optimiser step on the sum, both evaluated at the parameters of
   // the start of the training step (as a joint loss would be).
-  void UpdatePrimary(int i, double lambda, long long step, bool add_intermediate = false) {
-    Uav& u = *uavs_[static_cast<size_t>(i)];
+  // States into u.x, next states into u.xn and their legal moves into u.mask, one column per
+  // transition (the transition's own UAV's view, whichever network evaluates it).
+  void EncodeTransitions(Uav& u, std::span<const TransitionId> ids) const {
     const TransitionStore& store = *store_;
-    u.net->online_store->ZeroGrad();
-    if (add_intermediate) IntermediateGradIntoAgent(i);
-    for (int b = 0; b < batch_; ++b) {
-      const TransitionId id = u.batch[static_cast<size_t>(b)];
+    for (int b = 0; b < static_cast<int>(ids.size()); ++b) {
+      const TransitionId id = ids[static_cast<size_t>(b)];
       const int64_t next = store.Next(id.group);
       store.EncodeLocal(id.group, id.uav, u.x.col(b).data());
       store.EncodeLocal(next, id.uav, u.xn.col(b).data());
       const uint8_t legal = store.LegalMask(next, id.uav);
       for (int a = 0; a < kActions; ++a) u.mask(a, b) = static_cast<uint8_t>(legal >> a & 1);
     }
+  }
+
+  void UpdatePrimary(int i, double lambda, long long step, bool add_intermediate = false) {
+    Uav& u = *uavs_[static_cast<size_t>(i)];
+    const TransitionStore& store = *store_;
+    u.net->online_store->ZeroGrad();
+    if (add_intermediate) IntermediateGradIntoAgent(i);
+    EncodeTransitions(u, u.batch);
     const auto qt = u.net->target.Forward(u.xn.leftCols(batch_));
     MaskedMax(qt, u.mask, batch_, u.tmax);
     const auto q = u.net->online.Forward(u.x.leftCols(batch_));
