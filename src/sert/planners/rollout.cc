@@ -50,11 +50,15 @@ EpisodeMetrics RunEpisode(world::Env& env, world::Policy& policy, uint64_t seed,
     if (trace != nullptr) trace->OnStep(env);
   }
   EpisodeMetrics& m = env.mutable_metrics();
+  AddLowerBound(env, m);
+  return m;
+}
+
+void AddLowerBound(const world::Env& env, EpisodeMetrics& m) {
   const CoverageBound lb = CoverageLowerBound(env.truth(), env.starts(), env.num_uavs());
   m.lb_steps = lb.steps;
   m.lb_s = lb.steps * env.world().dt_s();
   m.lb_gap = LowerBoundGap(m.coverage_time_s, m.lb_s);
-  return m;
 }
 
 std::vector<EpisodeMetrics> RunEpisodes(

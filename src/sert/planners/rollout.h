@@ -53,6 +53,9 @@ class CsvTrace : public TraceSink {
   std::string text_;
 };
 
+// Fills lb_steps, lb_s and lb_gap of `m` for the episode `env` just ran (lower_bound.h).
+void AddLowerBound(const world::Env& env, EpisodeMetrics& m);
+
 // Runs one episode: env.Reset(seed), policy.BeginEpisode(env, PolicySeed(seed)), steps until
 // env.done(). Returns the metrics with the lower bound filled in (also stored in the env).
 EpisodeMetrics RunEpisode(world::Env& env, world::Policy& policy, uint64_t seed,

@@ -16,7 +16,6 @@
 #include "sert/core/error.h"
 #include "sert/core/progress.h"
 #include "sert/core/safetensors.h"
-#include "sert/planners/lower_bound.h"
 #include "sert/planners/rollout.h"
 #include "sert/replay/transition_store.h"
 #include "sert/world/env.h"
@@ -170,9 +169,7 @@ class Loop {
         }
         // ---- log ----
         world::EpisodeMetrics m = env_.metrics();
-        const auto lb = planners::CoverageLowerBound(env_.truth(), env_.starts(), env_.num_uavs());
-        const double lb_s = lb.steps * world_->dt_s();
-        m.lb_gap = planners::LowerBoundGap(m.coverage_time_s, lb_s);
+        planners::AddLowerBound(env_, m);
         const double nan = std::numeric_limits<double>::quiet_NaN();
         curve_ += fmt::format(
             "{},{},{:.4f},{},{},{},{:.4f},{:.4f},{:.4f},{},{},{}\n", loop_.episode, m.steps,
