@@ -334,13 +334,37 @@ TEST(Presets, PaperSmallAndLargeBuild) {
   el.Reset(0);
   EXPECT_EQ(el.truth().CountFree(), 220);
 
-  EXPECT_EQ(ScenarioPresets().size(), 2u);
+  EXPECT_EQ(ScenarioPresets().size(), 4u);
   try {
     FindPreset("paper-medium");
     FAIL();
   } catch (const InputError& e) {
     ExpectContains(e.what(), {"unknown preset 'paper-medium'", "paper-small, paper-large"});
   }
+}
+
+TEST(Presets, FaultPresetsOfTable2AndFig15) {
+  // Table 2 / Fig. 18 (paper §5.7.2): 5 x 5, 2 UAVs, UAV 2 (index 1) out of contact three
+  // times; Fig. 15-17 (§5.7.1): 3 UAVs, UAV 3 fails after 3 cells, UAV 2 after 8.
+  const ScenarioConfig t2 = PresetConfig("paper-table2");
+  auto w2 = World::Make(t2);
+  EXPECT_EQ(w2->rows(), 5);
+  EXPECT_EQ(w2->num_uavs(), 2);
+  EXPECT_EQ(t2.map.obstacles, 1);
+  Env e2(w2);
+  e2.Reset(0);
+  for (int step : {2, 3, 6, 7, 10, 11}) EXPECT_TRUE(e2.InLossWindow(1, step)) << step;
+  for (int step : {0, 1, 4, 5, 8, 9, 12}) EXPECT_FALSE(e2.InLossWindow(1, step)) << step;
+  EXPECT_FALSE(e2.InLossWindow(0, 2));
+
+  const ScenarioConfig f15 = PresetConfig("paper-fig15");
+  auto w3 = World::Make(f15);
+  EXPECT_EQ(w3->num_uavs(), 3);
+  ASSERT_EQ(f15.faults.failure.size(), 2u);
+  EXPECT_EQ(f15.faults.failure[0].uav, 2);
+  EXPECT_EQ(f15.faults.failure[0].after_cells, 3);
+  EXPECT_EQ(f15.faults.failure[1].uav, 1);
+  EXPECT_EQ(f15.faults.failure[1].after_cells, 8);
 }
 
 }  // namespace

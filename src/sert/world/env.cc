@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "sert/core/error.h"
 
@@ -43,6 +44,13 @@ Env::Env(std::shared_ptr<const World> world)
   fail_after_cells_.assign(n, -1);
   bfs_dist_.assign(cells, -1);
   bfs_queue_.assign(cells, 0);
+  retired_.assign(n, 0);
+  pred_.assign(n * cells, 0);
+  pred_pos_.assign(n, kNoPos);
+  from_pred_.assign(n * cells, 0);
+  broadcast_cdm_.assign(cells, 0);
+  merge_scratch_.assign(cells, 0);
+  overlay_scratch_.assign(cells, 0);
 }
 
 // ---------------------------------------------------------------------------- reset
@@ -65,6 +73,13 @@ void Env::Reset(uint64_t seed) {
   std::fill(ugv_pos_.begin(), ugv_pos_.end(), kNoPos);
   std::fill(chose_.begin(), chose_.end(), 0);
   std::fill(pending_.begin(), pending_.end(), kNoPos);
+  std::fill(retired_.begin(), retired_.end(), 0);
+  if (prediction_used_) {
+    prediction_used_ = false;
+    std::fill(pred_.begin(), pred_.end(), 0);
+    std::fill(pred_pos_.begin(), pred_pos_.end(), kNoPos);
+    std::fill(from_pred_.begin(), from_pred_.end(), 0);
+  }
 
   metrics_ = EpisodeMetrics{};
   const auto n = static_cast<size_t>(n_);
@@ -353,6 +368,8 @@ void Env::CoverAndSense(int uav) {
   const int here = truth_.Index(p);
   mine[here] = std::max(mine[here], kCovered);
   self[here] = std::max(self[here], kCovered);
+  uint8_t* flags = prediction_used_ ? &from_pred_[u * static_cast<size_t>(cells_)] : nullptr;
+  if (flags != nullptr) flags[here] = 0;  // seen for real
   const int r = world_->config().fleet.sense_radius;
   const int r0 = std::max(0, p.row - r);
   const int r1 = std::min(rows_ - 1, p.row + r);
@@ -364,6 +381,7 @@ void Env::CoverAndSense(int uav) {
       if (truth_.BlockedAt(k)) {
         mine[k] = kObstacle;
         self[k] = kObstacle;
+        if (flags != nullptr) flags[k] = 0;
       }
     }
   }
@@ -424,6 +442,15 @@ void Env::UpdateLinks() {
 
 void Env::Exchange() {
   const auto cells = static_cast<size_t>(cells_);
+  if (prediction_used_) {
+    // A UAV the UGV hears again (or that left) replaces its prediction with the truth.
+    for (int j = 0; j < n_; ++j) {
+      const auto v = static_cast<size_t>(j);
+      if (alive_[v] != 0 && group_[v] != ugv_group_) continue;
+      std::fill(&pred_[v * cells], &pred_[v * cells] + cells, 0);
+      pred_pos_[v] = kNoPos;
+    }
+  }
   // Everyone knows its own position.
   for (int i = 0; i < n_; ++i) {
     known_pos_[static_cast<size_t>(i * n_ + i)] =
@@ -438,16 +465,20 @@ void Env::Exchange() {
     }
     const bool with_ugv = ugv_group_ == g;
     if (count == 0 || (count == 1 && !with_ugv)) continue;
-    // Merge CDMs by element-wise max (paper §3.1.1) into the first member, then copy back.
-    uint8_t* merged = with_ugv ? ugv_cdm_.data() : &cdm_[static_cast<size_t>(members[0]) * cells];
-    for (int k = 0; k < count; ++k) {
-      const uint8_t* src = &cdm_[static_cast<size_t>(members[k]) * cells];
-      if (src == merged) continue;
-      for (size_t c = 0; c < cells; ++c) merged[c] = std::max(merged[c], src[c]);
-    }
-    for (int k = 0; k < count; ++k) {
-      uint8_t* dst = &cdm_[static_cast<size_t>(members[k]) * cells];
-      if (dst != merged) std::copy(merged, merged + cells, dst);
+    if (prediction_used_) {
+      MergeGroupWithPredictions(members, count, with_ugv);
+    } else {
+      // Merge CDMs by element-wise max (paper §3.1.1) into the first member, then copy back.
+      uint8_t* merged = with_ugv ? ugv_cdm_.data() : &cdm_[static_cast<size_t>(members[0]) * cells];
+      for (int k = 0; k < count; ++k) {
+        const uint8_t* src = &cdm_[static_cast<size_t>(members[k]) * cells];
+        if (src == merged) continue;
+        for (size_t c = 0; c < cells; ++c) merged[c] = std::max(merged[c], src[c]);
+      }
+      for (int k = 0; k < count; ++k) {
+        uint8_t* dst = &cdm_[static_cast<size_t>(members[k]) * cells];
+        if (dst != merged) std::copy(merged, merged + cells, dst);
+      }
     }
     // Positions: members learn each other's; with the UGV, also its last-known positions.
     if (with_ugv) {
@@ -460,8 +491,8 @@ void Env::Exchange() {
         Pos& known = known_pos_[static_cast<size_t>(i * n_ + j)];
         if (group_[static_cast<size_t>(j)] == g) {
           known = pos_[static_cast<size_t>(j)];
-        } else if (with_ugv && ugv_pos_[static_cast<size_t>(j)].Valid()) {
-          known = ugv_pos_[static_cast<size_t>(j)];
+        } else if (with_ugv && UgvBelievedPos(j).Valid()) {
+          known = UgvBelievedPos(j);
         }
       }
     }
@@ -472,6 +503,108 @@ void Env::Exchange() {
     ugv_pos_[static_cast<size_t>(j)] = kNoPos;
     for (int i = 0; i < n_; ++i) known_pos_[static_cast<size_t>(i * n_ + j)] = kNoPos;
   }
+  if (prediction_used_) {
+    std::copy(ugv_cdm_.begin(), ugv_cdm_.end(), broadcast_cdm_.begin());
+    for (int j = 0; j < n_; ++j) {
+      const uint8_t* layer = &pred_[static_cast<size_t>(j) * cells];
+      for (size_t c = 0; c < cells; ++c) {
+        if (layer[c] != 0 && broadcast_cdm_[c] == 0) broadcast_cdm_[c] = kCovered;
+      }
+    }
+  }
+}
+
+void Env::MergeGroupWithPredictions(const int* members, int count, bool with_ugv) {
+  const auto cells = static_cast<size_t>(cells_);
+  uint8_t* merged = merge_scratch_.data();
+  uint8_t* overlay = overlay_scratch_.data();
+  // True knowledge only: a cell a member holds from a prediction does not travel upward.
+  if (with_ugv) {
+    std::copy(ugv_cdm_.begin(), ugv_cdm_.end(), merged);
+  } else {
+    std::fill(merged, merged + cells, 0);
+  }
+  std::fill(overlay, overlay + cells, 0);
+  for (int k = 0; k < count; ++k) {
+    const size_t base = static_cast<size_t>(members[k]) * cells;
+    const uint8_t* src = &cdm_[base];
+    const uint8_t* flags = &from_pred_[base];
+    for (size_t c = 0; c < cells; ++c) {
+      if (flags[c] != 0) {
+        overlay[c] = 1;  // peers pass on the prediction they last heard
+      } else {
+        merged[c] = std::max(merged[c], src[c]);
+      }
+    }
+  }
+  if (with_ugv) {
+    std::copy(merged, merged + cells, ugv_cdm_.begin());
+    // The UGV's current predictions replace whatever its members heard before.
+    std::fill(overlay, overlay + cells, 0);
+    for (int j = 0; j < n_; ++j) {
+      const uint8_t* layer = &pred_[static_cast<size_t>(j) * cells];
+      for (size_t c = 0; c < cells; ++c) overlay[c] |= layer[c];
+    }
+  }
+  for (int k = 0; k < count; ++k) {
+    const size_t base = static_cast<size_t>(members[k]) * cells;
+    uint8_t* dst = &cdm_[base];
+    uint8_t* flags = &from_pred_[base];
+    for (size_t c = 0; c < cells; ++c) {
+      const bool predicted = overlay[c] != 0 && merged[c] == 0;
+      dst[c] = predicted ? kCovered : merged[c];
+      flags[c] = predicted ? 1 : 0;
+    }
+  }
+}
+
+void Env::Predict(int uav, Pos p) {
+  if (uav < 0 || uav >= n_) ThrowInput("UAV {} does not exist (the fleet has {})", uav, n_);
+  const auto u = static_cast<size_t>(uav);
+  if (alive_[u] == 0)
+    ThrowInput("step {}: UAV {} has left the mission; nothing to predict", step_, uav);
+  if (group_[u] == ugv_group_) {
+    ThrowInput("step {}: the UGV hears UAV {}; it predicts only UAVs it cannot hear", step_, uav);
+  }
+  if (!truth_.InBounds(p)) ThrowInput("predicted cell [{}, {}] is off the grid", p.row, p.col);
+  if (!prediction_used_) {
+    prediction_used_ = true;
+    std::copy(ugv_cdm_.begin(), ugv_cdm_.end(), broadcast_cdm_.begin());
+  }
+  pred_[u * static_cast<size_t>(cells_) + static_cast<size_t>(truth_.Index(p))] = 1;
+  pred_pos_[u] = p;
+}
+
+bool Env::AtUgv(Pos p) const {
+  if (p == ugv_cell_) return true;
+  // Where the UGV stands on an obstacle cell a UAV docks from a neighbouring cell.
+  const int d = std::abs(p.row - ugv_cell_.row) + std::abs(p.col - ugv_cell_.col);
+  return d == 1 && truth_.Blocked(ugv_cell_);
+}
+
+void Env::Retire(int uav) {
+  if (uav < 0 || uav >= n_) ThrowInput("UAV {} does not exist (the fleet has {})", uav, n_);
+  const auto u = static_cast<size_t>(uav);
+  if (alive_[u] == 0) ThrowInput("step {}: UAV {} has already left the mission", step_, uav);
+  if (!AtUgv(pos_[u])) {
+    ThrowInput("step {}: UAV {} at [{}, {}] is not on the UGV's cell [{}, {}]", step_, uav,
+               pos_[u].row, pos_[u].col, ugv_cell_.row, ugv_cell_.col);
+  }
+  // Docked: the UGV reads everything the UAV saw itself.
+  const auto cells = static_cast<size_t>(cells_);
+  const uint8_t* own = &cdm_[u * cells];
+  const uint8_t* flags = prediction_used_ ? &from_pred_[u * cells] : nullptr;
+  for (size_t c = 0; c < cells; ++c) {
+    if (flags == nullptr || flags[c] == 0) ugv_cdm_[c] = std::max(ugv_cdm_[c], own[c]);
+  }
+  alive_[u] = 0;
+  connected_[u] = 0;
+  retired_[u] = 1;
+  group_[u] = -1;
+  ugv_pos_[u] = kNoPos;
+  pred_pos_[u] = kNoPos;
+  for (int i = 0; i < n_; ++i) known_pos_[static_cast<size_t>(i * n_ + uav)] = kNoPos;
+  if (!done_) FinishEpisodeIfDone();
 }
 
 void Env::ExchangeAndFail() {

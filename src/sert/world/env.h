@@ -79,6 +79,10 @@ class Env {
   bool connected(int uav) const { return connected_[static_cast<size_t>(uav)] != 0; }
   // Whether UAV i receives what UAV j sends this step (both linked to the UGV, or peers).
   bool Hears(int i, int j) const;
+  // Whether the UGV receives UAV j this step (directly or through peers linked to it).
+  bool UgvHears(int j) const {
+    return group_[static_cast<size_t>(j)] >= 0 && group_[static_cast<size_t>(j)] == ugv_group_;
+  }
 
   // CDM of UAV i: its own observations merged with what it heard (cells are Cell values).
   const uint8_t* cdm(int uav) const { return &cdm_[static_cast<size_t>(uav) * cells_]; }
@@ -107,6 +111,46 @@ class Env {
   // Comm-loss schedule of this episode (scripted and drawn), for tests and traces.
   bool InLossWindow(int uav, int step) const;
 
+  // ---- the UGV's prediction layer (SERT-DQN+ shadowing, fault/; paper §4.5.2) ----
+  // The UGV may predict where a UAV it cannot hear flies. Predict(j, p) marks cell p covered
+  // in j's own prediction layer and makes p the position of j that the UGV broadcasts. At
+  // each exchange the UGV sends the UAVs it hears its CDM with the predicted cells of the UAVs
+  // it cannot hear marked covered, and the predicted positions in place of the last heard
+  // ones. Predictions never enter ugv_cdm() nor travel back up in a UAV's upload; a UAV's
+  // layer is dropped at the first exchange where the UGV hears it again, so its true CDM and
+  // position replace the prediction and predicted cells that nobody covered read uncovered
+  // again in every view the UGV reaches. Until Predict is first called in an episode the
+  // exchange runs exactly as without the layer.
+  // Throws InputError when `uav` is failed or heard by the UGV, or `p` is off the grid.
+  void Predict(int uav, Pos p);
+  bool Predicted(int uav, int cell) const {
+    return prediction_used_ && pred_[static_cast<size_t>(uav * cells_ + cell)] != 0;
+  }
+  Pos PredictedPos(int uav) const { return pred_pos_[static_cast<size_t>(uav)]; }
+  // The UGV's belief of UAV j's position: its prediction if any, else the last one heard.
+  Pos UgvBelievedPos(int j) const {
+    const Pos p = pred_pos_[static_cast<size_t>(j)];
+    return p.Valid() ? p : ugv_pos_[static_cast<size_t>(j)];
+  }
+  // What the UGV broadcast at the last exchange: ugv_cdm() plus the predicted cells.
+  const uint8_t* ugv_broadcast_cdm() const {
+    return prediction_used_ ? broadcast_cdm_.data() : ugv_cdm_.data();
+  }
+  // Whether cell `cell` of UAV i's CDM reads covered only because of a broadcast prediction.
+  bool FromPrediction(int uav, int cell) const {
+    return prediction_used_ && from_pred_[static_cast<size_t>(uav * cells_ + cell)] != 0;
+  }
+
+  // ---- leaving the mission (fault/: a UAV lost too long flies back to the UGV) ----
+  // UAV `uav`, standing on the UGV's cell, hands its CDM over to the UGV and leaves the
+  // mission: it no longer acts and leaves every view, like a failed UAV, but is not counted
+  // as failed. Ends the episode when no UAV is left. Throws InputError when it is not alive or
+  // not AtUgv.
+  void Retire(int uav);
+  bool retired(int uav) const { return retired_[static_cast<size_t>(uav)] != 0; }
+  // Whether a UAV at `p` is at the UGV: on its cell, or next to it when that cell is blocked.
+  bool AtUgv(Pos p) const;
+
  private:
   void DrawEpisodeLayout(Rng& rng);
   void DrawFaults(Rng& rng);
@@ -115,6 +159,7 @@ class Env {
   void CoverAndSense(int uav);
   void UpdateLinks();
   void Exchange();
+  void MergeGroupWithPredictions(const int* members, int count, bool with_ugv);
   void ExchangeAndFail();
   bool ApplyFailures();  // true when a UAV failed
   void Fail(int uav);
@@ -158,6 +203,16 @@ class Env {
   std::vector<Pos> known_pos_;  // [i * N + j]
   std::vector<Pos> ugv_pos_;
   std::vector<UavStep> last_;
+  std::vector<uint8_t> retired_;
+
+  // The UGV's prediction layer (see Predict).
+  bool prediction_used_ = false;    // Predict was called in this episode
+  std::vector<uint8_t> pred_;       // [j * cells + c]: the UGV predicts j covered c
+  std::vector<Pos> pred_pos_;       // per UAV, kNoPos: no prediction
+  std::vector<uint8_t> from_pred_;  // [i * cells + c]: c is covered in CDM_i by a prediction only
+  std::vector<uint8_t> broadcast_cdm_;
+  std::vector<uint8_t> merge_scratch_;
+  std::vector<uint8_t> overlay_scratch_;
 
   // Fault schedule of the episode.
   struct Window {

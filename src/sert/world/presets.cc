@@ -29,6 +29,48 @@ obstacles = 5
 [fleet]
 uavs = 5
 )"},
+      {"paper-table2",
+       "5 x 5, 2 UAVs, 1 obstacle; UAV 2 loses the link three times (paper 5.7.2, Table 2)",
+       R"(
+[area]
+width_m = 1000
+height_m = 1000
+cell_m = 200
+[map]
+obstacles = 1
+[fleet]
+uavs = 2
+[[faults.comm_loss]]
+uav = 1
+start_step = 2
+end_step = 4
+[[faults.comm_loss]]
+uav = 1
+start_step = 6
+end_step = 8
+[[faults.comm_loss]]
+uav = 1
+start_step = 10
+end_step = 12
+)"},
+      {"paper-fig15",
+       "5 x 5, 3 UAVs, 1 obstacle; UAV 3 fails after 3 cells, UAV 2 after 5 more (paper 5.7.1)",
+       R"(
+[area]
+width_m = 1000
+height_m = 1000
+cell_m = 200
+[map]
+obstacles = 1
+[fleet]
+uavs = 3
+[[faults.failure]]
+uav = 2
+after_cells = 3
+[[faults.failure]]
+uav = 1
+after_cells = 8
+)"},
   };
   return kPresets;
 }

@@ -10,7 +10,7 @@
 //   [comms]  ugv_cell = [] (grid centre), ugv_path = [], ugv_range_m = 0 (unlimited),
 //            peer_range_m = 0 (off)
 //   [rewards] preset = "paper" and the table (see RewardConfig)
-//   [faults] [[faults.comm_loss]], [[faults.failure]], random rates
+//   [faults] [[faults.comm_loss]], [[faults.failure]], random rates, max_loss_s = 0 (never)
 #pragma once
 
 #include <array>
@@ -169,6 +169,7 @@ struct FaultConfig {
   int random_comm_loss_min_steps = 1;
   int random_comm_loss_max_steps = 5;
   double random_failure_rate = 0;  // per UAV and step: probability of failing
+  double max_loss_s = 0;  // a UAV lost longer than this flies back to the UGV; 0: never
 
   template <class V>
   void Visit(V& v) {
@@ -182,6 +183,8 @@ struct FaultConfig {
             "longest random loss window in steps", Range{1, 1e6});
     v.Field("random_failure_rate", random_failure_rate, "probability per UAV and step of a failure",
             Range{0, 1});
+    v.Field("max_loss_s", max_loss_s,
+            "seconds of comm loss after which a UAV returns to the UGV (0: never)", Range{0, 1e9});
   }
   bool Any() const {
     return !comm_loss.empty() || !failure.empty() || random_comm_loss_rate > 0 ||
