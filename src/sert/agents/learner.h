@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,16 @@ class Learner {
   virtual void QValues(const Env& env, int uav, std::array<float, 4>& q) = 0;
   // ε-greedy over the legal moves (paper §4.2).
   virtual Move Act(const Env& env, int uav, double epsilon, Rng& rng) = 0;
+
+  // Values on views the caller builds, for execution away from the training env's own views
+  // (fault/: the UGV's shadow of a lost UAV, the policy bank after a failure; paper §4.5,
+  // §5.7.1): q[k] = Q_{nets[k]}(views[k], ·) for every k. Where the learner has SERT-DQN's
+  // intermediate network and `global` is given (num_uavs() slots), also w = w(S) >= 0, the
+  // mixing weights of Q_int(S, A) = Σ_i w_i(S) Q_i (num_uavs() entries), and returns true;
+  // otherwise leaves w untouched and returns false.
+  virtual bool ViewValues(std::span<const int> nets, std::span<const world::LocalView> views,
+                          const world::GlobalView* global, std::span<std::array<float, 4>> q,
+                          std::span<float> w) = 0;
 
   // One training step on `store` (SERT-DQN: primaries with the λ-blended target and the
   // intermediate network; MADQN: independent DQNs; QMIX/VDN: the joint TD loss), then the

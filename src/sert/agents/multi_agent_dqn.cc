@@ -117,6 +117,30 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     for (int a = 0; a < kActions; ++a) q[static_cast<size_t>(a)] = out(a, 0);
   }
 
+  // ---- execution on caller-built views (fault/: SERT-DQN+, the policy bank) ----
+  bool ViewValues(std::span<const int> nets, std::span<const world::LocalView> views,
+                  const world::GlobalView* global, std::span<std::array<float, 4>> q,
+                  std::span<float> w) override {
+    SERT_CHECK(nets.size() == views.size() && q.size() >= views.size());
+    for (size_t k = 0; k < views.size(); ++k) {
+      SERT_CHECK(nets[k] >= 0 && nets[k] < n_);
+      world::EncodeLocal(views[k], act_x_.data());
+      const auto out = uavs_[static_cast<size_t>(nets[k])]->net->online.Forward(act_x_);
+      for (int a = 0; a < kActions; ++a) q[k][static_cast<size_t>(a)] = out(a, 0);
+    }
+    if (algo_ != Algo::kSert || global == nullptr) return false;
+    SERT_CHECK(global->uavs == n_ && static_cast<int>(w.size()) >= n_);
+    if (view_s_.rows() != state_size_) view_s_.resize(state_size_, 1);  // once
+    world::EncodeGlobal(*global, view_s_.data());
+    const auto wts = static_cast<nn::SertMixer&>(*mixer_.online).ComputeWeights(view_s_);
+    for (int i = 0; i < n_; ++i) w[static_cast<size_t>(i)] = wts(i, 0);
+    return true;
+  }
+
+ private:
+  Matrix view_s_;  // [S, 1] the global state of ViewValues
+
+ public:
   Move Act(const Env& env, int uav, double epsilon, Rng& rng) override {
     const uint8_t legal = env.LegalMask(uav);
     SERT_CHECK(legal != 0);
