@@ -132,6 +132,42 @@ TEST(TransitionStoreTest, LocalOnlySnapshotsEncodeAsTheLiveObservation) {
   EXPECT_GT(c.finals, 30);
 }
 
+// The egocentric frame encodes the same snapshots as the live egocentric view.
+TEST(TransitionStoreTest, EgocentricSnapshotsEncodeAsTheLiveObservation) {
+  auto world = MakeTestWorld(5, 4, 3, [](ScenarioConfig& c) { c.map.obstacles = 2; });
+  Env env(world);
+  env.Reset(5);
+  TransitionStore store(5, 4, 3, 30'000, world::ObsKind::kLocal, world::ObsFrame::kEgocentric);
+  ASSERT_EQ(store.local_size(), world::LocalObsSize(5, 4, world::ObsFrame::kEgocentric));
+  Rng rng(6);
+  uint64_t next_seed = 6;
+  int64_t group = 0;
+  int checked = 0;
+  for (int t = 0; t < 400; ++t) {
+    if (env.done()) env.Reset(next_seed++);
+    std::vector<std::vector<float>> live(3);
+    for (int i = 0; i < 3; ++i) {
+      if (!env.alive(i)) continue;
+      world::LocalScratch scratch;
+      const auto v = world::MakeLocalView(env, i, world::ObsKind::kLocal, scratch,
+                                          world::ObsFrame::kEgocentric);
+      live[static_cast<size_t>(i)].resize(static_cast<size_t>(store.local_size()));
+      world::EncodeLocal(v, live[static_cast<size_t>(i)].data());
+      store.Stage(env, i);
+      env.Choose(i, RandomLegalMove(env, i, rng));
+    }
+    env.Step();
+    store.Commit(env);
+    for (int i = 0; i < 3; ++i) {
+      if (live[static_cast<size_t>(i)].empty()) continue;
+      EXPECT_EQ(StoredLocal(store, group, i), live[static_cast<size_t>(i)]) << "step " << t;
+      ++checked;
+    }
+    group = (group + (env.done() ? 2 : 1)) % store.capacity_groups();
+  }
+  EXPECT_GT(checked, 1000);
+}
+
 TEST(TransitionStoreTest, GlobalStateEqualsTheUgvViewWhenEveryoneIsConnected) {
   auto world = MakeTestWorld(5, 5, 2, [](ScenarioConfig& c) { c.map.obstacles = 2; });
   Env env(world);

@@ -80,6 +80,74 @@ TEST(Observation, LocalLayoutOnAHandBuiltView) {
   EXPECT_EQ(Plane(obs, 2, 6), std::vector<float>(6, 0.0f));
 }
 
+TEST(Observation, EgocentricSizes) {
+  EXPECT_EQ(LocalObsSize(5, 5, ObsFrame::kEgocentric), 5 * 81 + 2);
+  EXPECT_EQ(LocalObsSize(15, 15, ObsFrame::kEgocentric), 5 * 29 * 29 + 2);
+  EXPECT_EQ(LocalObsSize(2, 3, ObsFrame::kEgocentric), 5 * 15 + 2);
+  EXPECT_EQ(LocalObsSize(5, 5, ObsFrame::kAbsolute), LocalObsSize(5, 5));
+}
+
+// The view of LocalLayoutOnAHandBuiltView in the egocentric frame: the 2 x 3 grid lands in
+// a 3 x 5 window with the UAV's cell (0, 1) at the centre (1, 2), i.e. shifted by (+1, +1).
+TEST(Observation, EgocentricLayoutOnAHandBuiltView) {
+  const uint8_t cdm[6] = {kFree, kCov, kObs, kCov, kFree, kObs};
+  const Pos others[3] = {P(1, 2), P(1, 2), P(0, 0)};
+  const Pos targets[1] = {P(0, 0)};
+  LocalView v;
+  v.rows = 2;
+  v.cols = 3;
+  v.cdm = cdm;
+  v.self = P(0, 1);
+  v.others = others;
+  v.num_others = 3;
+  v.targets = targets;
+  v.num_targets = 1;
+  v.endurance_left = 0.25f;
+  v.connected = false;
+  v.frame = ObsFrame::kEgocentric;
+  const int size = LocalObsSize(2, 3, ObsFrame::kEgocentric);
+  std::vector<float> obs(static_cast<size_t>(size) + 1, kSentinel);
+  EncodeLocal(v, obs.data());
+  EXPECT_EQ(obs.back(), kSentinel) << "wrote past the end";
+  obs.pop_back();
+  const std::vector<float> expected = {
+      0,     0, 0, 0, 0, 0, 1, 1, 1, 0, 0, 1, 1, 1, 0,  // on the grid
+      0,     0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 2, 0,  // others, a count per cell
+      0,     0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0,  // earlier targets
+      0,     0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0,  // covered
+      0,     0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0,  // obstacles
+      0.25f, 0,                                         // endurance left, connected
+  };
+  EXPECT_EQ(obs, expected);
+}
+
+// Moving the UAV moves the window, not what it shows next to the UAV: a covered cell to the
+// UAV's right is the same input wherever the UAV is.
+TEST(Observation, EgocentricNeighbourIsOneInputEverywhere) {
+  std::vector<uint8_t> cdm(25, kFree);
+  const int wc = 9;
+  const int centre = 4 * wc + 4;
+  for (int r = 0; r < 5; ++r) {
+    for (int c = 0; c + 1 < 5; ++c) {
+      std::fill(cdm.begin(), cdm.end(), kFree);
+      cdm[static_cast<size_t>(r * 5 + c + 1)] = kCov;
+      LocalView v;
+      v.rows = 5;
+      v.cols = 5;
+      v.cdm = cdm.data();
+      v.self = P(r, c);
+      v.frame = ObsFrame::kEgocentric;
+      std::vector<float> obs(static_cast<size_t>(LocalObsSize(5, 5, ObsFrame::kEgocentric)));
+      EncodeLocal(v, obs.data());
+      const auto covered = Plane(obs, 3, 81);
+      std::vector<float> want(81, 0.0f);
+      want[static_cast<size_t>(centre + 1)] = 1.0f;
+      EXPECT_EQ(covered, want) << "UAV at " << r << "," << c;
+      EXPECT_EQ(Plane(obs, 0, 81)[static_cast<size_t>(centre)], 1.0f);
+    }
+  }
+}
+
 TEST(Observation, GlobalLayoutOnAHandBuiltView) {
   const uint8_t cdm[3] = {kCov, kFree, kObs};
   const Pos positions[2] = {P(0, 2), kNoPos};

@@ -169,8 +169,9 @@ void Snapshot(const Env& env, int uav, ObsKind kind, int cells, uint8_t* rec) {
 
 }  // namespace
 
-TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind)
-    : rows_(rows), cols_(cols), cells_(rows * cols), uavs_(uavs), kind_(kind) {
+TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind,
+                                 world::ObsFrame frame)
+    : rows_(rows), cols_(cols), cells_(rows * cols), uavs_(uavs), kind_(kind), frame_(frame) {
   if (rows < 1 || cols < 1 || rows > kMaxSide || cols > kMaxSide) {
     ThrowInput(
         "replay: a {}x{} grid does not fit the compact replay store (1 to {} cells per "
@@ -425,6 +426,7 @@ void TransitionStore::EncodeLocal(int64_t group, int uav, float* out) const {
   v.endurance_left =
       1.0f - static_cast<float>(GetU16(rec + slot.step)) / static_cast<float>(max_steps_);
   v.connected = (rec[slot.flags] & kConnected) != 0;
+  v.frame = frame_;
   world::EncodeLocal(v, out);
 }
 

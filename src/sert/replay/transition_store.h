@@ -47,8 +47,10 @@ struct TransitionId {
 
 class TransitionStore {
  public:
-  // `capacity` in UAV-transitions (rounded down to whole groups of `uavs`).
-  TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind);
+  // `capacity` in UAV-transitions (rounded down to whole groups of `uavs`). `frame` only
+  // says how EncodeLocal lays out the planes; the snapshots are the same for both frames.
+  TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind,
+                  world::ObsFrame frame = world::ObsFrame::kAbsolute);
 
   // ---- writing (the training loop) ----
   // Decision phase: snapshot UAV `uav` of `env` right before env.Choose(uav, ...), so that
@@ -63,7 +65,8 @@ class TransitionStore {
   int rows() const { return rows_; }
   int cols() const { return cols_; }
   ObsKind kind() const { return kind_; }
-  int local_size() const { return world::LocalObsSize(rows_, cols_); }
+  world::ObsFrame frame() const { return frame_; }
+  int local_size() const { return world::LocalObsSize(rows_, cols_, frame_); }
   int global_size() const { return world::GlobalObsSize(rows_, cols_, uavs_); }
   int64_t capacity_groups() const { return capacity_groups_; }
   // Groups that hold sampleable transitions: written, not final, next group written.
@@ -111,6 +114,7 @@ class TransitionStore {
   int cells_;
   int uavs_;
   ObsKind kind_;
+  world::ObsFrame frame_;
   int record_bytes_;
   int64_t capacity_groups_;
   std::unique_ptr<uint8_t[]> data_;  // [group][uav][record]; pages touched on first write

@@ -15,8 +15,10 @@ bool WithinRadius(Pos a, Pos b, int r) {
 }
 }  // namespace
 
-LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scratch) {
+LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scratch,
+                        ObsFrame frame) {
   LocalView v;
+  v.frame = frame;
   v.rows = env.rows();
   v.cols = env.cols();
   v.self = env.pos(uav);
@@ -66,7 +68,44 @@ GlobalView MakeGlobalView(const Env& env, Pos* positions) {
   return g;
 }
 
+namespace {
+
+// The egocentric frame: grid cell (r, c) lands at window cell
+// (r − self.row + rows − 1, c − self.col + cols − 1) of a (2·rows − 1) × (2·cols − 1) window.
+void EncodeEgocentric(const LocalView& v, float* out) {
+  const int wr = 2 * v.rows - 1;
+  const int wc = 2 * v.cols - 1;
+  const int cells = wr * wc;
+  std::fill(out, out + kLocalPlanes * cells, 0.0f);
+  const int dr = v.rows - 1 - v.self.row;
+  const int dc = v.cols - 1 - v.self.col;
+  auto at = [&](int plane, Pos p) -> float& {
+    return out[plane * cells + (p.row + dr) * wc + (p.col + dc)];
+  };
+  for (int k = 0; k < v.num_others; ++k) at(1, v.others[k]) += 1.0f;
+  for (int k = 0; k < v.num_targets; ++k) at(2, v.targets[k]) += 1.0f;
+  for (int r = 0; r < v.rows; ++r) {
+    float* grid = out + (r + dr) * wc + dc;
+    float* covered = grid + 3 * cells;
+    float* obstacles = grid + 4 * cells;
+    const uint8_t* cdm = v.cdm + r * v.cols;
+    for (int c = 0; c < v.cols; ++c) {
+      grid[c] = 1.0f;
+      covered[c] = cdm[c] == kCovered ? 1.0f : 0.0f;
+      obstacles[c] = cdm[c] == kObstacle ? 1.0f : 0.0f;
+    }
+  }
+  out[kLocalPlanes * cells] = v.endurance_left;
+  out[kLocalPlanes * cells + 1] = v.connected ? 1.0f : 0.0f;
+}
+
+}  // namespace
+
 void EncodeLocal(const LocalView& v, float* out) {
+  if (v.frame == ObsFrame::kEgocentric) {
+    EncodeEgocentric(v, out);
+    return;
+  }
   const int cells = v.rows * v.cols;
   std::fill(out, out + kLocalPlanes * cells, 0.0f);
   float* own = out;

@@ -9,6 +9,11 @@
 //   4 known obstacles of CDM_i; scalars: fraction of endurance left, connected flag.
 // MADQN's local-only variant has the same layout but reads the UAV's own CDM (never merged)
 // and sees other UAVs (and their targets) only within sense_radius.
+// Frames: the planes above are over the grid (`absolute`, DESIGN.md §3, the default).
+// The `egocentric` frame writes the same planes over a (2·rows − 1) × (2·cols − 1) window
+// centred on the UAV, so "the cell to my right is covered" is one input wherever the UAV is;
+// its plane 0 marks the window cells that lie on the grid (the own position is the centre).
+// Size 5 · (2·rows − 1)(2·cols − 1) + 2. An option of the learner (README "Learning").
 // Global state S (the UGV's), size (N + 2) * cells + 1: one position plane per UAV slot (zero
 // for a failed UAV), covered and obstacle planes of the merged CDM, endurance left.
 #pragma once
@@ -21,11 +26,17 @@
 namespace sert::world {
 
 enum class ObsKind : uint8_t { kLocal, kLocalOnly };
+enum class ObsFrame : uint8_t { kAbsolute, kEgocentric };
 
 inline constexpr int kLocalPlanes = 5;
 inline constexpr int kLocalScalars = 2;
 
-inline int LocalObsSize(int rows, int cols) { return kLocalPlanes * rows * cols + kLocalScalars; }
+inline int LocalPlaneCells(int rows, int cols, ObsFrame frame) {
+  return frame == ObsFrame::kAbsolute ? rows * cols : (2 * rows - 1) * (2 * cols - 1);
+}
+inline int LocalObsSize(int rows, int cols, ObsFrame frame = ObsFrame::kAbsolute) {
+  return kLocalPlanes * LocalPlaneCells(rows, cols, frame) + kLocalScalars;
+}
 inline int GlobalObsSize(int rows, int cols, int uavs) { return (uavs + 2) * rows * cols + 1; }
 
 // What one UAV's local observation is made of. Pointers are borrowed.
@@ -40,6 +51,7 @@ struct LocalView {
   int num_targets = 0;
   float endurance_left = 1;
   bool connected = true;
+  ObsFrame frame = ObsFrame::kAbsolute;
 };
 
 struct GlobalView {
@@ -58,10 +70,12 @@ struct LocalScratch {
 };
 
 // The view of UAV `uav` in the current decision phase of `env`.
-LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scratch);
+LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scratch,
+                        ObsFrame frame = ObsFrame::kAbsolute);
 // The UGV's view; `positions` must hold N entries.
 GlobalView MakeGlobalView(const Env& env, Pos* positions);
 
+// Writes LocalObsSize(view.rows, view.cols, view.frame) floats.
 void EncodeLocal(const LocalView& view, float* out);
 void EncodeGlobal(const GlobalView& view, float* out);
 
