@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "scenario_loading.h"
+#include "sert/agents/learner_presets.h"
 #include "sert/core/error.h"
 #include "sert/train/trainer.h"
 
@@ -27,6 +28,7 @@ struct TrainArgs {
   int threads = 0;
   std::string out_dir;
   std::string resume_dir;
+  std::string learner_preset;  // --learner-preset: paper | tuned
 };
 
 void PrintOutcome(const train::TrainOutcome& o, const std::string& run_dir) {
@@ -39,7 +41,8 @@ void PrintOutcome(const train::TrainOutcome& o, const std::string& run_dir) {
 void RunTrain(const TrainArgs& args) {
   if (!args.resume_dir.empty()) {
     if (!args.out_dir.empty() || !args.scenario.scenario_file.empty() ||
-        !args.scenario.preset.empty() || !args.scenario.overrides.empty()) {
+        !args.scenario.preset.empty() || !args.scenario.overrides.empty() ||
+        !args.learner_preset.empty()) {
       ThrowInput("--resume takes the run directory alone (its config is fixed)");
     }
     fmt::print("resuming {}\n", args.resume_dir);
@@ -56,7 +59,9 @@ void RunTrain(const TrainArgs& args) {
   if (args.episodes > 0) sa.overrides.push_back(fmt::format("train.episodes={}", args.episodes));
   if (args.seed >= 0) sa.overrides.push_back(fmt::format("train.seed={}", args.seed));
   if (args.threads > 0) sa.overrides.push_back(fmt::format("train.threads={}", args.threads));
-  const ConfigSource src = LoadConfigSource(sa);
+  ConfigSource src = LoadConfigSource(sa);
+  // The preset fills only the [learner] keys that the config and the --set overrides leave.
+  if (!args.learner_preset.empty()) agents::ApplyLearnerPreset(src.table, args.learner_preset);
   const auto cfg = ReadConfig<train::RunConfig>(src);
   BuildScenario(src, cfg.scenario);  // validates the scenario against its map up front
   fmt::print("training {} on {} for {} episodes (seed {})\n", cfg.learner.algo, src.name,
@@ -87,6 +92,12 @@ void AddTrainCommand(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "worker threads (sets train.threads)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--out", args->out_dir, "new run directory")->type_name("RUN_DIR");
+  std::string learner_presets;
+  for (const auto& p : agents::LearnerPresets())
+    learner_presets += (learner_presets.empty() ? "" : ", ") + std::string(p.name);
+  cmd->add_option("--learner-preset", args->learner_preset,
+                  "built-in [learner] values under the config's own: " + learner_presets)
+      ->type_name("NAME");
   cmd->add_option("--resume", args->resume_dir, "continue the run in RUN_DIR")
       ->type_name("RUN_DIR");
   cmd->callback([args] { RunTrain(*args); });

@@ -171,7 +171,7 @@ struct HandMlp {
 };
 
 inline std::vector<int> PrimarySizes(const LearnerConfig& cfg, int rows, int cols) {
-  std::vector<int> sizes = {world::LocalObsSize(rows, cols)};
+  std::vector<int> sizes = {world::LocalObsSize(rows, cols, cfg.Frame())};
   sizes.insert(sizes.end(), cfg.hidden.begin(), cfg.hidden.end());
   sizes.push_back(world::kNumMoves);
   return sizes;

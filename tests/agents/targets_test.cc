@@ -8,7 +8,8 @@
 //   MADQN               y_i = r_i + γ(1−d) max_a Q_i^t(s'_i, a)
 //   VDN                 y = R + γ(1−d) Σ_j max_a Q_j^t(s'_j, a),  Q_tot = Σ_j Q_j(s_j, a_j)
 //   QMIX                y = R + γ(1−d) Mix^t(max_a Q^t(s', a), S'),  Q_tot = Mix(Q(s, a), S)
-// The max runs over the legal moves of the next state. Targets are refreshed every step
+// The max runs over the legal moves of the next state; with double_q, max_a Q^t(s', a) becomes
+// Q^t(s', argmax_a Q(s', a)) everywhere. Targets are refreshed every step
 // (tau = 0.5) so the target networks differ from the online ones.
 #include <gtest/gtest.h>
 
@@ -31,10 +32,11 @@ using testing::TinyReplay;
 // A store holding one sampleable joint transition: group 0 (two steps taken, or one step that
 // ended the episode, whose next group is the final one).
 struct OneTransition {
-  OneTransition(int rows, int cols, int uavs, world::ObsKind kind, bool terminal, uint64_t seed)
+  OneTransition(int rows, int cols, int uavs, world::ObsKind kind, bool terminal, uint64_t seed,
+                world::ObsFrame frame = world::ObsFrame::kAbsolute)
       : world(testing::MakeTestWorld(rows, cols, uavs)),
         env(world),
-        store(rows, cols, uavs, 1000, kind) {
+        store(rows, cols, uavs, 1000, kind, frame) {
     Rng rng(seed);
     if (!terminal) {
       env.Reset(seed);
@@ -83,6 +85,7 @@ struct Expected {
   double primary_loss = 0;
   double intermediate_loss = 0;
   bool lambda_matters = false;  // the two bootstraps of the primary target differ
+  bool double_matters = false;  // double DQN's bootstrap differs from the plain max
   bool done = false;
 };
 
@@ -103,8 +106,23 @@ Expected Compute(const LearnerConfig& cfg, const OneTransition& t, const std::st
     HandMlp target(file, state_path, i, true, sizes);
     const auto q = online.Q(StoredLocal(store, 0, i));
     pred[static_cast<size_t>(i)] = q[static_cast<size_t>(store.Action(0, i))];
-    tmax[static_cast<size_t>(i)] =
-        MaskedMax(target.Q(StoredLocal(store, 1, i)), store.LegalMask(1, i));
+    const auto next = StoredLocal(store, 1, i);
+    const uint8_t legal = store.LegalMask(1, i);
+    if (cfg.double_q) {
+      // The online network picks a', the target network values it.
+      const auto qo = online.Q(next);
+      int best = -1;
+      for (int a = 0; a < 4; ++a) {
+        if ((legal >> a & 1) != 0 &&
+            (best < 0 || qo[static_cast<size_t>(a)] > qo[static_cast<size_t>(best)]))
+          best = a;
+      }
+      tmax[static_cast<size_t>(i)] = target.Q(next)[static_cast<size_t>(best)];
+      if (tmax[static_cast<size_t>(i)] < MaskedMax(target.Q(next), legal) - 1e-4f)
+        e.double_matters = true;
+    } else {
+      tmax[static_cast<size_t>(i)] = MaskedMax(target.Q(next), legal);
+    }
     reward[static_cast<size_t>(i)] = store.Reward(0, i);
     EXPECT_EQ(store.Terminal(0, i), e.done);
   }
@@ -193,18 +211,34 @@ void CheckTargets(LearnerConfig cfg, int uavs, bool terminal, int steps = 4) {
   const world::ObsKind kind =
       cfg.algo == "madqn" ? world::ObsKind::kLocalOnly : world::ObsKind::kLocal;
   const int side = terminal ? 2 : 4;
-  OneTransition t(side, side, uavs, kind, terminal, 3);
+  OneTransition t(side, side, uavs, kind, terminal, 3, cfg.Frame());
   if (::testing::Test::HasFailure()) return;
   const auto learner = MakeLearner(cfg, TinyReplay("independent"), *t.world, 17, 1);
   TempDir dir;
   int discriminating = 0;
+  int double_discriminating = 0;
   for (int k = 0; k < steps; ++k) {
     const std::string path = dir.File("before" + std::to_string(k));
     learner->SaveState(path);
+    if (cfg.double_q) {
+      // Scramble the primaries' target networks, so that the online and the target
+      // networks disagree on the best next move and the two bootstraps differ.
+      SafetensorsFile file = ReadSafetensors(path);
+      Rng noise(100 + static_cast<uint64_t>(k));
+      for (auto& [name, tensor] : file.tensors) {
+        if (name.rfind("uav", 0) != 0 || name.find(".target.") == std::string::npos) continue;
+        std::vector<float> v = tensor.ToF32();
+        for (float& x : v) x = static_cast<float>(noise.Uniform() - 0.5);
+        tensor = SafetensorsTensor::FromF32(tensor.shape, v);
+      }
+      WriteSafetensors(path, file);
+      learner->LoadState(path);
+    }
     const double lambda = LambdaAt(cfg, learner->train_steps());
     const Expected want = Compute(cfg, t, path, lambda);
     EXPECT_EQ(want.done, terminal);
     if (want.lambda_matters) ++discriminating;
+    if (want.double_matters) ++double_discriminating;
     const TrainStats got = learner->TrainStep(t.store, t.env);
     ASSERT_TRUE(got.trained);
     const std::string what =
@@ -212,6 +246,9 @@ void CheckTargets(LearnerConfig cfg, int uavs, bool terminal, int steps = 4) {
     ExpectNearRel(got.primary_loss, want.primary_loss, what + " primary");
     if (cfg.algo == "sert-dqn")
       ExpectNearRel(got.intermediate_loss, want.intermediate_loss, what + " intermediate");
+  }
+  if (cfg.double_q && !terminal) {
+    EXPECT_GT(double_discriminating, 0) << "the test cannot tell double DQN from the plain max";
   }
   if (cfg.algo == "sert-dqn" && !terminal) {
     EXPECT_GT(discriminating, 0) << "the test cannot tell the two bootstraps apart";
@@ -257,6 +294,24 @@ TEST(TargetTest, HuberLossOnTheSameTargets) {
     LearnerConfig cfg = TinyConfig(algo);
     cfg.loss = "huber";
     CheckTargets(cfg, 2, false, 3);
+  }
+}
+
+TEST(TargetTest, DoubleQLetsTheOnlineNetworkPickTheNextMove) {
+  for (const std::string algo : {"sert-dqn", "madqn", "vdn", "qmix"}) {
+    SCOPED_TRACE(algo);
+    LearnerConfig cfg = TinyConfig(algo);
+    cfg.double_q = true;
+    CheckTargets(cfg, 2, false);
+  }
+}
+
+TEST(TargetTest, EgocentricFrameFeedsTheSameTargets) {
+  for (const std::string algo : {"sert-dqn", "madqn", "qmix"}) {
+    SCOPED_TRACE(algo);
+    LearnerConfig cfg = TinyConfig(algo);
+    cfg.observation = "egocentric";
+    CheckTargets(cfg, 2, false);
   }
 }
 

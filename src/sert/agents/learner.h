@@ -38,6 +38,9 @@ class Learner {
 
   virtual const LearnerConfig& config() const = 0;
   virtual world::ObsKind obs_kind() const = 0;
+  // The frame of the local observations (config().observation); the replay store encodes
+  // with the same frame.
+  world::ObsFrame obs_frame() const { return config().Frame(); }
   virtual int num_uavs() const = 0;
 
   // Q_i(s_i, ·) of UAV `uav` in env's current decision phase (masked moves included).

@@ -16,12 +16,15 @@
 //   intermediate_trains_primary = false
 //   epsilon: linear 1.0 -> 0.01 over 1000 environment steps, or exponential with decay
 //   loss = "mse" (or "huber"), grad_clip = 0 (off)
+//   observation = "absolute" (DESIGN.md §3) or "egocentric" (planes centred on the UAV)
+//   double_q = false (true: bootstrap Q^t(s', argmax_a Q(s', a)), van Hasselt et al. 2016)
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "sert/core/config.h"
+#include "sert/world/observation.h"
 
 namespace sert::agents {
 
@@ -56,6 +59,8 @@ struct LearnerConfig {
   double epsilon_decay = 0.995;
   std::string loss = "mse";
   double grad_clip = 0;
+  bool double_q = false;
+  std::string observation = "absolute";
 
   template <class V>
   void Visit(V& v) {
@@ -96,9 +101,18 @@ struct LearnerConfig {
             Range{0, 1});
     v.Choice("loss", loss, "TD loss", {"mse", "huber"});
     v.Field("grad_clip", grad_clip, "global gradient-norm clip (0: off)", Range{0, 1e9});
+    v.Choice("observation", observation,
+             "frame of the local observation's planes: absolute (DESIGN.md 3) or egocentric "
+             "(centred on the UAV)",
+             {"absolute", "egocentric"});
+    v.Field("double_q", double_q,
+            "double-DQN bootstrap: the online network picks a', the target network values it");
   }
 
   bool UsesMixer() const { return algo != "madqn"; }
+  world::ObsFrame Frame() const {
+    return observation == "egocentric" ? world::ObsFrame::kEgocentric : world::ObsFrame::kAbsolute;
+  }
   bool JointLoss() const { return algo == "qmix" || algo == "vdn"; }
 };
 

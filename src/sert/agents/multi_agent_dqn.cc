@@ -60,7 +60,7 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
         n_(world.num_uavs()),
         rows_(world.rows()),
         cols_(world.cols()),
-        in_(world::LocalObsSize(rows_, cols_)),
+        in_(world::LocalObsSize(rows_, cols_, cfg.Frame())),
         state_size_(world::GlobalObsSize(rows_, cols_, n_)),
         batch_(cfg.batch_size),
         union_cols_((n_ + 1) * cfg.batch_size),
@@ -72,8 +72,10 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     std::vector<int> sizes = {in_};
     sizes.insert(sizes.end(), cfg.hidden.begin(), cfg.hidden.end());
     sizes.push_back(kActions);
-    const int online_max = 3 * batch_;  // similarity TD candidates: up to 3 per slot
     const int target_max = std::max(union_cols_, 3 * batch_);
+    // Similarity TD candidates: up to 3 per slot; double DQN also runs the online network
+    // on every next state the targets need.
+    const int online_max = cfg.double_q ? target_max : 3 * batch_;
     const float lr = static_cast<float>(JointLoss() ? cfg.qmix_lr : cfg.lr);
     for (int i = 0; i < n_; ++i) {
       auto u = std::make_unique<Uav>();
@@ -112,7 +114,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
 
   void QValues(const Env& env, int uav, std::array<float, 4>& q) override {
     world::LocalScratch scratch;
-    world::EncodeLocal(world::MakeLocalView(env, uav, obs_kind(), scratch), act_x_.data());
+    world::EncodeLocal(world::MakeLocalView(env, uav, obs_kind(), scratch, cfg_.Frame()),
+                       act_x_.data());
     const auto out = uavs_[static_cast<size_t>(uav)]->net->online.Forward(act_x_);
     for (int a = 0; a < kActions; ++a) q[static_cast<size_t>(a)] = out(a, 0);
   }
@@ -124,7 +127,9 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     SERT_CHECK(nets.size() == views.size() && q.size() >= views.size());
     for (size_t k = 0; k < views.size(); ++k) {
       SERT_CHECK(nets[k] >= 0 && nets[k] < n_);
-      world::EncodeLocal(views[k], act_x_.data());
+      world::LocalView view = views[k];
+      view.frame = cfg_.Frame();  // the frame the networks were trained on
+      world::EncodeLocal(view, act_x_.data());
       const auto out = uavs_[static_cast<size_t>(nets[k])]->net->online.Forward(act_x_);
       for (int a = 0; a < kActions; ++a) q[k][static_cast<size_t>(a)] = out(a, 0);
     }
@@ -169,6 +174,7 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
         samplers_.push_back(std::make_unique<replay::Sampler>(rcfg_, store));
       sampler_store_ = &store;
     }
+    SERT_CHECK(store.local_size() == in_);  // the store encodes in the learner's frame
     store_ = &store;
     env_ = &env;
     TrainStats stats;
@@ -281,6 +287,7 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     std::vector<float> int_q;       // Q_j(s_j, a_j) on the joint batch
     std::vector<float> pred, target, grad, tmax;
     std::vector<int32_t> actions;
+    std::vector<int32_t> argmax;  // double DQN: the online network's a' per next state
     double loss = 0;
   };
 
@@ -363,13 +370,24 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
 
   // ---- shared pieces ----
 
-  // max over legal moves of `q` [4, cols] for next states whose masks are in `mask`.
-  static void MaskedMax(const nn::ConstMatrixRef& q, const nn::MaskMatrix& mask, int cols,
-                        std::vector<float>& out) {
+  // The bootstrap value of the next states in u.xn[:, :cols] (legal moves in u.mask):
+  // max_a Q^t(s', a), or with double_q Q^t(s', argmax_a Q(s', a)). Uses the online network's
+  // buffers, so call it before the online forward pass a backward pass needs.
+  void BootstrapValues(Uav& u, int cols, std::vector<float>& out) {
     out.resize(static_cast<size_t>(cols));
-    const auto m = mask.leftCols(cols);
+    const auto m = u.mask.leftCols(cols);
     const nn::ConstMaskRef mref(m);
-    nn::MaxOverActions(q.leftCols(cols), &mref, std::span<float>(out.data(), out.size()));
+    const std::span<float> values(out.data(), out.size());
+    if (!cfg_.double_q) {
+      nn::MaxOverActions(u.net->target.Forward(u.xn.leftCols(cols)), &mref, values);
+      return;
+    }
+    u.argmax.resize(static_cast<size_t>(cols));
+    nn::MaxOverActions(u.net->online.Forward(u.xn.leftCols(cols)), &mref, values,
+                       std::span<int32_t>(u.argmax.data(), u.argmax.size()));
+    const auto qt = u.net->target.Forward(u.xn.leftCols(cols));
+    for (int b = 0; b < cols; ++b)
+      out[static_cast<size_t>(b)] = qt(u.argmax[static_cast<size_t>(b)], b);
   }
 
   // TdErrorFn for the similarity sampler: |r + γ(1-d) max_a Q_i^t(s', a) − Q_i(s, a)| with
@@ -379,9 +397,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     const TransitionStore& store = *store_;
     const int cols = static_cast<int>(ids.size());
     EncodeTransitions(u, ids);
+    BootstrapValues(u, cols, u.tmax);
     const auto q = u.net->online.Forward(u.x.leftCols(cols));
-    const auto qt = u.net->target.Forward(u.xn.leftCols(cols));
-    MaskedMax(qt, u.mask, cols, u.tmax);
     const auto gamma = static_cast<float>(cfg_.gamma);
     for (int b = 0; b < cols; ++b) {
       const TransitionId id = ids[static_cast<size_t>(b)];
@@ -399,7 +416,8 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     if (rcfg_.sampler == "similarity") {
       // UAV i's current local state s_i (paper §4.4), as it would observe it now.
       world::LocalScratch scratch;
-      world::EncodeLocal(world::MakeLocalView(*env, i, obs_kind(), scratch), u.current.data());
+      world::EncodeLocal(world::MakeLocalView(*env, i, obs_kind(), scratch, cfg_.Frame()),
+                         u.current.data());
       current = u.current.data();
     }
     samplers_[static_cast<size_t>(i)]->SampleBatch(i, current, this, u.rng, u.batch);
@@ -436,8 +454,7 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
     u.net->online_store->ZeroGrad();
     if (add_intermediate) IntermediateGradIntoAgent(i);
     EncodeTransitions(u, u.batch);
-    const auto qt = u.net->target.Forward(u.xn.leftCols(batch_));
-    MaskedMax(qt, u.mask, batch_, u.tmax);
+    BootstrapValues(u, batch_, u.tmax);
     const auto q = u.net->online.Forward(u.x.leftCols(batch_));
     u.pred.resize(static_cast<size_t>(batch_));
     u.target.resize(static_cast<size_t>(batch_));
@@ -492,8 +509,7 @@ class MultiAgentDqn final : public Learner, private replay::TdErrorFn {
       const uint8_t legal = store.Alive(g, j) ? store.LegalMask(g, j) : uint8_t{0xF};
       for (int a = 0; a < kActions; ++a) u.mask(a, k) = static_cast<uint8_t>(legal >> a & 1);
     }
-    const auto qt = u.net->target.Forward(u.xn.leftCols(union_count));
-    MaskedMax(qt, u.mask, union_count, u.union_tmax);
+    BootstrapValues(u, union_count, u.union_tmax);
     for (int k = 0; k < union_count; ++k) {
       if (!store.Alive(union_groups_[static_cast<size_t>(k)], j))
         u.union_tmax[static_cast<size_t>(k)] = 0;

@@ -85,7 +85,7 @@ class Loop {
         learner_(agents::MakeLearner(cfg_.learner, cfg_.replay, *world_,
                                      static_cast<uint64_t>(cfg_.train.seed), cfg_.train.threads)),
         store_(world_->rows(), world_->cols(), world_->num_uavs(), cfg_.replay.capacity,
-               learner_->obs_kind()),
+               learner_->obs_kind(), learner_->obs_frame()),
         act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {}
 
   void StartFresh() {

@@ -1,0 +1,49 @@
+// Built-in learner presets (see learner_presets.h).
+#include "sert/agents/learner_presets.h"
+
+#include <string>
+
+#include "sert/core/config.h"
+#include "sert/core/error.h"
+
+namespace sert::agents {
+
+const std::vector<LearnerPreset>& LearnerPresets() {
+  static const std::vector<LearnerPreset> kPresets = {
+      {"paper", "paper Table 1 / DESIGN.md 4 exactly (the defaults)", ""},
+      {"tuned",
+       "egocentric observations, per-UAV lambda blend, longer exploration, fast targets, "
+       "double DQN",
+       R"(
+observation = "egocentric"
+lambda_value = "per_uav"
+epsilon_steps = 20000
+target_update_interval = 1
+tau = 0.005
+double_q = true
+)"},
+  };
+  return kPresets;
+}
+
+void ApplyLearnerPreset(toml::table& root, std::string_view name) {
+  const LearnerPreset* found = nullptr;
+  std::string known;
+  for (const auto& p : LearnerPresets()) {
+    if (p.name == name) found = &p;
+    known += (known.empty() ? "" : ", ") + std::string(p.name);
+  }
+  if (found == nullptr) ThrowInput("unknown learner preset '{}' (known: {})", name, known);
+  const std::string source = "learner preset " + std::string(name);
+  const toml::table values = config::ParseToml(found->toml, source);
+  toml::node* learner = root.get("learner");
+  if (learner == nullptr) {
+    root.insert("learner", toml::table{});
+    learner = root.get("learner");
+  }
+  if (!learner->is_table()) ThrowInput("'learner' must be a table to take {}", source);
+  for (const auto& [key, value] : values)
+    learner->as_table()->insert(key, value);  // keeps existing
+}
+
+}  // namespace sert::agents

@@ -1,0 +1,29 @@
+// Built-in learner presets (DESIGN.md §4; paper Table 1): named sets of [learner] values that
+// `sert train --learner-preset NAME` applies under the run's own config, so a key the config
+// file or a --set gives still wins.
+//   paper  the numbers of DESIGN.md §4 / paper Table 1 exactly (the defaults)
+//   tuned  what learns reliably here (README "Learning"): egocentric observation planes,
+//          the λ-blend on the per-UAV scale, ε over 20000 steps, a soft target update
+//          (τ = 0.005) every training step and double-DQN targets
+#pragma once
+
+#include <toml++/toml.h>
+
+#include <string_view>
+#include <vector>
+
+namespace sert::agents {
+
+struct LearnerPreset {
+  std::string_view name;
+  std::string_view summary;
+  std::string_view toml;  // keys of the [learner] table
+};
+
+const std::vector<LearnerPreset>& LearnerPresets();
+
+// Inserts the preset's keys into root's [learner] table where the table lacks them (creating
+// the table if needed). Throws InputError listing the known names for an unknown preset.
+void ApplyLearnerPreset(toml::table& root, std::string_view name);
+
+}  // namespace sert::agents

@@ -1,0 +1,69 @@
+// Learner presets (agents/learner_presets.h): `paper` is exactly the defaults of DESIGN.md §4,
+// `tuned` reads through the schema, and a preset never overrides a key the config gives.
+#include <gtest/gtest.h>
+
+#include "sert/agents/learner_config.h"
+#include "sert/agents/learner_presets.h"
+#include "sert/core/config.h"
+#include "sert/core/error.h"
+
+namespace sert::agents {
+namespace {
+
+struct OnlyLearner {
+  LearnerConfig learner;
+  template <class V>
+  void Visit(V& v) {
+    v.Table("learner", learner);
+  }
+};
+
+LearnerConfig Read(const toml::table& t) { return config::Read<OnlyLearner>(t, "test").learner; }
+
+TEST(LearnerPresets, PaperIsTheDefaults) {
+  toml::table t;
+  ApplyLearnerPreset(t, "paper");
+  EXPECT_EQ(config::ToToml(Read(t)), config::ToToml(LearnerConfig{}));
+}
+
+TEST(LearnerPresets, TunedSetsItsKeys) {
+  toml::table t;
+  ApplyLearnerPreset(t, "tuned");
+  const LearnerConfig c = Read(t);
+  EXPECT_EQ(c.observation, "egocentric");
+  EXPECT_EQ(c.lambda_value, "per_uav");
+  EXPECT_TRUE(c.double_q);
+  EXPECT_EQ(c.epsilon_steps, 20000);
+  EXPECT_EQ(c.target_update_interval, 1);
+  EXPECT_DOUBLE_EQ(c.tau, 0.005);
+  EXPECT_EQ(c.algo, "sert-dqn");  // untouched keys keep their defaults
+  EXPECT_DOUBLE_EQ(c.lambda, 0.6);
+}
+
+TEST(LearnerPresets, TheConfigsOwnKeysWin) {
+  toml::table t = config::ParseToml("[learner]\ntau = 0.25\nalgo = \"qmix\"\n", "test");
+  ApplyLearnerPreset(t, "tuned");
+  const LearnerConfig c = Read(t);
+  EXPECT_DOUBLE_EQ(c.tau, 0.25);
+  EXPECT_EQ(c.algo, "qmix");
+  EXPECT_TRUE(c.double_q);
+}
+
+TEST(LearnerPresets, UnknownPresetNamesTheKnownOnes) {
+  toml::table t;
+  try {
+    ApplyLearnerPreset(t, "fast");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown learner preset 'fast'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("paper, tuned"), std::string::npos);
+  }
+}
+
+TEST(LearnerPresets, ALearnerKeyThatIsNotATableIsAnInputError) {
+  toml::table t = config::ParseToml("learner = 3\n", "test");
+  EXPECT_THROW(ApplyLearnerPreset(t, "tuned"), InputError);
+}
+
+}  // namespace
+}  // namespace sert::agents
