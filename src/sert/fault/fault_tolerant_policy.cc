@@ -1,0 +1,225 @@
+// SERT-DQN+ and stale-view execution under faults (see fault_tolerant_policy.h; paper §4.5,
+// §5.7).
+#include "sert/fault/fault_tolerant_policy.h"
+
+#include <algorithm>
+
+#include "sert/core/error.h"
+
+namespace sert::fault {
+
+using world::Env;
+using world::LocalView;
+using world::Move;
+using world::Pos;
+
+namespace {
+constexpr uint8_t kObstacle = static_cast<uint8_t>(world::Cell::kObstacle);
+}  // namespace
+
+FaultTolerantPolicy::FaultTolerantPolicy(std::shared_ptr<agents::Learner> learner, PolicyBank bank,
+                                         ExecutionMode mode, std::string name)
+    : learner_(std::move(learner)),
+      bank_(std::move(bank)),
+      mode_(mode),
+      name_(std::move(name)),
+      kind_(learner_->obs_kind()) {
+  if (mode_ == ExecutionMode::kPlus && learner_->config().algo != "sert-dqn") {
+    ThrowInput("sert-dqn+ runs a SERT-DQN learner; this run's learner.algo is \"{}\"",
+               learner_->config().algo);
+  }
+  for (const auto& [size, l] : bank_.learners()) {
+    if (l->config().algo != learner_->config().algo) {
+      ThrowInput("policy bank: the learner for fleet size {} is {}, the fleet's is {}", size,
+                 l->config().algo, learner_->config().algo);
+    }
+  }
+}
+
+void FaultTolerantPolicy::BeginEpisode(const Env& env, uint64_t seed) {
+  (void)seed;  // greedy execution: no random choices
+  const int n = env.num_uavs();
+  SERT_CHECK(n == learner_->num_uavs());
+  for (int i = 0; i < n; ++i) active_[static_cast<size_t>(i)] = env.alive(i) ? 1 : 0;
+  assign_ = bank_.Assign(active_.data(), n, *learner_);
+  started_step_ = -1;
+  q_int_last_.fill(QRow{});
+  cells_ = env.rows() * env.cols();
+  predicted_.assign(static_cast<size_t>(n * cells_), 0);
+  visited_.assign(static_cast<size_t>(n * cells_), 0);
+  in_window_.fill(0);
+  stats_ = PredictionStats{};
+}
+
+void FaultTolerantPolicy::StartStep(const Env& env) {
+  started_step_ = env.step();
+  const int n = env.num_uavs();
+  bool changed = false;
+  for (int i = 0; i < n; ++i) {
+    const uint8_t a = env.alive(i) ? 1 : 0;
+    changed |= a != active_[static_cast<size_t>(i)];
+    active_[static_cast<size_t>(i)] = a;
+  }
+  if (changed) assign_ = bank_.Assign(active_.data(), n, *learner_);
+  if (mode_ == ExecutionMode::kPlus) Broadcast(env);
+}
+
+void FaultTolerantPolicy::Broadcast(const Env& env) {
+  // The UGV's state S and every active UAV's state as the UGV holds it: uploaded by a UAV it
+  // hears, its own shadow view for a lost one. Slots follow the assigned learner.
+  const int fleet = assign_.fleet;
+  int count = 0;
+  for (int s = 0; s < fleet; ++s) {
+    const auto k = static_cast<size_t>(s);
+    const int i = assign_.uav_of_slot[k];
+    slot_active_[k] = i >= 0 ? 1 : 0;
+    positions_[k] = i >= 0 ? env.UgvBelievedPos(i) : world::kNoPos;
+    if (i < 0) continue;
+    if (env.UgvHears(i)) {
+      views_[static_cast<size_t>(count)] =
+          world::MakeLocalView(env, i, kind_, scratch_[static_cast<size_t>(count)]);
+      legal_[k] = env.LegalMask(i);
+    } else {
+      views_[static_cast<size_t>(count)] = ShadowView(env, i, scratch_[static_cast<size_t>(count)]);
+      legal_[k] = ShadowLegal(env, env.UgvBelievedPos(i));
+    }
+    nets_[static_cast<size_t>(count)] = s;
+    ++count;
+  }
+  world::GlobalView g;
+  g.rows = env.rows();
+  g.cols = env.cols();
+  g.uavs = fleet;
+  g.cdm = env.ugv_broadcast_cdm();
+  g.positions = positions_.data();
+  g.endurance_left = env.endurance_left();
+  std::array<QRow, world::kMaxUavs> packed{};
+  const bool mixer = assign_.learner->ViewValues(
+      std::span<const int>(nets_.data(), static_cast<size_t>(count)),
+      std::span<const LocalView>(views_.data(), static_cast<size_t>(count)), &g,
+      std::span<QRow>(packed.data(), static_cast<size_t>(count)),
+      std::span<float>(w_.data(), static_cast<size_t>(fleet)));
+  SERT_CHECK(mixer);
+  for (int k = 0; k < count; ++k) {
+    q_[static_cast<size_t>(nets_[static_cast<size_t>(k)])] = packed[static_cast<size_t>(k)];
+  }
+  const auto slots = static_cast<size_t>(fleet);
+  for (int s = 0; s < fleet; ++s) {
+    const int i = assign_.uav_of_slot[static_cast<size_t>(s)];
+    if (i < 0 || !env.UgvHears(i)) continue;  // a lost UAV keeps the last one it heard
+    q_int_last_[static_cast<size_t>(i)] = IntermediateValues(
+        std::span<const QRow>(q_.data(), slots), std::span<const float>(w_.data(), slots),
+        std::span<const uint8_t>(legal_.data(), slots),
+        std::span<const uint8_t>(slot_active_.data(), slots), s);
+  }
+}
+
+QRow FaultTolerantPolicy::Values(int uav, const LocalView& view) {
+  const int net = assign_.slot[static_cast<size_t>(uav)];
+  SERT_CHECK(net >= 0);
+  QRow q{};
+  assign_.learner->ViewValues(std::span<const int>(&net, 1), std::span<const LocalView>(&view, 1),
+                              nullptr, std::span<QRow>(&q, 1), {});
+  return q;
+}
+
+Move FaultTolerantPolicy::Act(const Env& env, int uav) {
+  if (env.step() != started_step_) StartStep(env);
+  world::LocalScratch scratch;
+  const QRow q = Values(uav, world::MakeLocalView(env, uav, kind_, scratch));
+  const uint8_t legal = env.LegalMask(uav);
+  if (mode_ == ExecutionMode::kPlus && !env.UgvHears(uav)) {
+    return LostUavMove(q, q_int_last_[static_cast<size_t>(uav)], assign_.fleet, legal);
+  }
+  return GreedyMove(q, legal);
+}
+
+LocalView FaultTolerantPolicy::ShadowView(const Env& env, int uav,
+                                          world::LocalScratch& scratch) const {
+  LocalView v;
+  v.rows = env.rows();
+  v.cols = env.cols();
+  v.cdm = env.ugv_broadcast_cdm();
+  v.self = env.UgvBelievedPos(uav);
+  for (int j = 0; j < env.num_uavs(); ++j) {
+    if (j == uav || !env.alive(j)) continue;
+    const Pos p = env.UgvBelievedPos(j);
+    if (p.Valid()) scratch.others[v.num_others++] = p;
+  }
+  for (int j = 0; j < uav; ++j) {
+    const Pos t = env.PendingTarget(j);
+    if (t.Valid() && env.UgvHears(j)) scratch.targets[v.num_targets++] = t;
+  }
+  v.others = scratch.others;
+  v.targets = scratch.targets;
+  v.endurance_left = env.endurance_left();
+  v.connected = false;
+  return v;
+}
+
+uint8_t FaultTolerantPolicy::ShadowLegal(const Env& env, Pos p) const {
+  // Env::LegalMask on the UGV's view: off-grid moves, and known obstacles where masked.
+  const bool mask_obstacles = env.world().config().rules.mask_known_obstacles;
+  const uint8_t* known = env.ugv_broadcast_cdm();
+  uint8_t mask = 0;
+  uint8_t in_grid = 0;
+  for (Move m : world::kAllMoves) {
+    const Pos q = world::Apply(p, m);
+    if (q.row < 0 || q.row >= env.rows() || q.col < 0 || q.col >= env.cols()) continue;
+    const auto bit = static_cast<uint8_t>(1u << static_cast<int>(m));
+    in_grid |= bit;
+    if (mask_obstacles && known[q.row * env.cols() + q.col] == kObstacle) continue;
+    mask |= bit;
+  }
+  return mask != 0 ? mask : in_grid;
+}
+
+void FaultTolerantPolicy::BeforeStep(Env& env, const uint8_t* returning) {
+  if (mode_ != ExecutionMode::kPlus) return;
+  for (int j = 0; j < env.num_uavs(); ++j) {
+    const auto u = static_cast<size_t>(j);
+    if (!env.alive(j) || env.UgvHears(j) || returning[u] != 0) continue;
+    world::LocalScratch scratch;
+    const Pos from = env.UgvBelievedPos(j);
+    if (!from.Valid()) continue;  // never heard: nothing to start a prediction from
+    const QRow q = Values(j, ShadowView(env, j, scratch));
+    const Move m = LostUavMove(q, q_int_last_[u], assign_.fleet, ShadowLegal(env, from));
+    Pos to = world::Apply(from, m);
+    // A move into a known obstacle is blocked: the UAV hovers.
+    if (env.ugv_broadcast_cdm()[to.row * env.cols() + to.col] == kObstacle) to = from;
+    env.Predict(j, to);
+    if (in_window_[u] == 0) {
+      in_window_[u] = 1;
+      std::fill_n(&predicted_[u * static_cast<size_t>(cells_)], cells_, 0);
+      std::fill_n(&visited_[u * static_cast<size_t>(cells_)], cells_, 0);
+      visited_[u * static_cast<size_t>(cells_) + static_cast<size_t>(env.truth().Index(from))] = 1;
+    }
+    predicted_[u * static_cast<size_t>(cells_) + static_cast<size_t>(env.truth().Index(to))] = 1;
+  }
+}
+
+void FaultTolerantPolicy::CloseWindow(int uav) {
+  const auto u = static_cast<size_t>(uav);
+  in_window_[u] = 0;
+  const uint8_t* pred = &predicted_[u * static_cast<size_t>(cells_)];
+  const uint8_t* seen = &visited_[u * static_cast<size_t>(cells_)];
+  for (int c = 0; c < cells_; ++c) {
+    if (pred[c] == 0) continue;
+    ++stats_.predicted_cells;
+    if (seen[c] == 0) ++stats_.wrong_predictions;
+  }
+}
+
+void FaultTolerantPolicy::EndStep(const Env& env) {
+  for (int j = 0; j < env.num_uavs(); ++j) {
+    const auto u = static_cast<size_t>(j);
+    if (in_window_[u] == 0) continue;
+    if (env.alive(j)) {
+      visited_[u * static_cast<size_t>(cells_) +
+               static_cast<size_t>(env.truth().Index(env.pos(j)))] = 1;
+    }
+    if (!env.alive(j) || env.UgvHears(j) || env.done()) CloseWindow(j);
+  }
+}
+
+}  // namespace sert::fault

@@ -1,0 +1,96 @@
+// Fault-tolerant execution of a trained learner (DESIGN.md §5; paper §4.5, §5.7):
+//
+// kPlus (SERT-DQN+, a SERT-DQN learner):
+//   - a UAV the UGV hears acts on argmax_a Q_i(s_i, a); at the start of each step the UGV
+//     computes, for every UAV it hears, q_int_i(a) = w_i(S) Q_i(s_i, a) + Σ_{j≠i} w_j(S)
+//     max_a' Q_j(s_j, a') (lost_uav.h) and sends it; the UAV keeps the last one;
+//   - a lost UAV acts on argmax_a (N · Q_i(s_i, a) + q_int_last_i(a)) / 2 (paper §4.5.1);
+//   - the UGV shadows each lost UAV (paper §4.5.2): it runs that UAV's primary network, with
+//     the same rule, on the UGV's own view (its broadcast CDM with earlier predictions, the
+//     believed positions, the heard UAVs' targets, `connected = 0`), and writes the predicted
+//     cell into the env's prediction layer (Env::Predict), which the exchange broadcasts; the
+//     env reverts the layer when the UAV is heard again. A UAV flying home under the return
+//     rule (fault_runner.h) is not shadowed.
+//   The UGV's S has the believed positions and the broadcast CDM.
+// kStale (SERT-DQN without +, MADQN, QMIX, VDN under the same faults): every UAV acts
+//   greedily on its own view, stale while lost; the UGV predicts nothing.
+// Both: after failures or returns the survivors switch to the bank's networks for the new
+// fleet size where the bank has them (policy_bank.h).
+// Prediction counts for the fault metrics: the cells predicted for a UAV during one loss
+// window, and those of them the UAV did not visit in it (judged on the ground truth).
+// Each step allocates nothing.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sert/agents/learner.h"
+#include "sert/fault/fault_runner.h"
+#include "sert/fault/lost_uav.h"
+#include "sert/fault/policy_bank.h"
+#include "sert/world/observation.h"
+#include "sert/world/policy.h"
+
+namespace sert::fault {
+
+enum class ExecutionMode { kPlus, kStale };
+
+class FaultTolerantPolicy final : public world::Policy, public UgvHook {
+ public:
+  // Throws InputError for kPlus with a learner other than SERT-DQN.
+  FaultTolerantPolicy(std::shared_ptr<agents::Learner> learner, PolicyBank bank, ExecutionMode mode,
+                      std::string name);
+
+  std::string Name() const override { return name_; }
+  void BeginEpisode(const world::Env& env, uint64_t seed) override;
+  world::Move Act(const world::Env& env, int uav) override;
+  void EndStep(const world::Env& env) override;
+
+  void BeforeStep(world::Env& env, const uint8_t* returning) override;
+  PredictionStats prediction_stats() const override { return stats_; }
+
+  // The last q_int UAV `uav` received (zeros before the first).
+  const QRow& q_int_last(int uav) const { return q_int_last_[static_cast<size_t>(uav)]; }
+  const NetworkAssignment& assignment() const { return assign_; }
+  // The UGV's view of UAV `uav` for its shadow (see above).
+  world::LocalView ShadowView(const world::Env& env, int uav, world::LocalScratch& scratch) const;
+
+ private:
+  void StartStep(const world::Env& env);  // fleet change, then the UGV's q_int broadcast
+  void Broadcast(const world::Env& env);
+  QRow Values(int uav, const world::LocalView& view);
+  uint8_t ShadowLegal(const world::Env& env, world::Pos p) const;
+  void CloseWindow(int uav);
+
+  std::shared_ptr<agents::Learner> learner_;
+  PolicyBank bank_;
+  ExecutionMode mode_;
+  std::string name_;
+  world::ObsKind kind_;
+
+  NetworkAssignment assign_;
+  std::array<uint8_t, world::kMaxUavs> active_{};
+  int started_step_ = -1;
+  std::array<QRow, world::kMaxUavs> q_int_last_{};
+
+  // Broadcast scratch, per slot of the assigned learner.
+  std::array<world::LocalView, world::kMaxUavs> views_{};
+  std::array<world::LocalScratch, world::kMaxUavs> scratch_{};
+  std::array<int, world::kMaxUavs> nets_{};
+  std::array<QRow, world::kMaxUavs> q_{};
+  std::array<float, world::kMaxUavs> w_{};
+  std::array<uint8_t, world::kMaxUavs> legal_{};
+  std::array<uint8_t, world::kMaxUavs> slot_active_{};
+  std::array<world::Pos, world::kMaxUavs> positions_{};
+
+  // Loss windows for the prediction counts: [uav * cells + c].
+  int cells_ = 0;
+  std::array<uint8_t, world::kMaxUavs> in_window_{};
+  std::vector<uint8_t> predicted_;
+  std::vector<uint8_t> visited_;
+  PredictionStats stats_;
+};
+
+}  // namespace sert::fault

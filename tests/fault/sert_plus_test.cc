@@ -1,0 +1,194 @@
+// SERT-DQN+ execution on fixed-weight networks (paper §4.5; DESIGN.md §5): the q_int a
+// connected UAV receives, the lost UAV's action, the UGV's shadow prediction with the lost
+// UAV's own network on the UGV's view, the prediction counts, and the stale mode.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <vector>
+
+#include "fault_test_util.h"
+#include "sert/core/error.h"
+#include "sert/fault/fault_runner.h"
+#include "sert/fault/fault_tolerant_policy.h"
+#include "sert/planners/rollout.h"
+#include "sert/train/evaluate.h"
+#include "sert/world/observation.h"
+
+namespace sert::fault {
+namespace {
+
+using namespace testing;  // NOLINT
+using world::LocalView;
+using world::Pos;
+
+// 5 x 5 open grid, 2 UAVs; UAV 1 is out of contact for steps [1, 5).
+std::shared_ptr<const world::World> LossWorld() {
+  world::ScenarioConfig cfg = OpenScenario(5, 5, {{0, 0}, {4, 4}});
+  cfg.faults.comm_loss.push_back({.uav = 1, .start_step = 1, .end_step = 5});
+  return world::World::Make(cfg);
+}
+
+QRow QOf(agents::Learner& l, int net, const LocalView& view) {
+  QRow q{};
+  l.ViewValues(std::span<const int>(&net, 1), std::span<const LocalView>(&view, 1), nullptr,
+               std::span<QRow>(&q, 1), {});
+  return q;
+}
+
+// What the UGV sends each UAV at the start of a step where it hears both.
+std::array<QRow, 2> ExpectedQInt(agents::Learner& l, const world::Env& env) {
+  world::LocalScratch s0;
+  world::LocalScratch s1;
+  const std::array<LocalView, 2> views = {world::MakeLocalView(env, 0, world::ObsKind::kLocal, s0),
+                                          world::MakeLocalView(env, 1, world::ObsKind::kLocal, s1)};
+  const std::array<int, 2> nets = {0, 1};
+  std::array<Pos, 2> positions = {env.UgvBelievedPos(0), env.UgvBelievedPos(1)};
+  world::GlobalView g;
+  g.rows = env.rows();
+  g.cols = env.cols();
+  g.uavs = 2;
+  g.cdm = env.ugv_broadcast_cdm();
+  g.positions = positions.data();
+  g.endurance_left = env.endurance_left();
+  std::array<QRow, 2> q{};
+  std::array<float, 2> w{};
+  EXPECT_TRUE(l.ViewValues(nets, views, &g, q, w));
+  EXPECT_GE(w[0], 0.0f);
+  EXPECT_GE(w[1], 0.0f);
+  const std::array<uint8_t, 2> legal = {env.LegalMask(0), env.LegalMask(1)};
+  const std::array<uint8_t, 2> active = {1, 1};
+  return {IntermediateValues(q, w, legal, active, 0), IntermediateValues(q, w, legal, active, 1)};
+}
+
+uint8_t InGrid(Pos p, int rows, int cols) {
+  uint8_t mask = 0;
+  for (world::Move m : world::kAllMoves) {
+    const Pos q = world::Apply(p, m);
+    if (q.row >= 0 && q.row < rows && q.col >= 0 && q.col < cols) {
+      mask |= static_cast<uint8_t>(1u << static_cast<int>(m));
+    }
+  }
+  return mask;
+}
+
+TEST(SertPlus, ConnectedUavsReceiveQIntAndTheLostOneKeepsTheLast) {
+  auto w = LossWorld();
+  auto learner = FixedLearner(*w, 11);
+  FaultTolerantPolicy policy(learner, {}, ExecutionMode::kPlus, "sert-dqn+");
+  world::Env env(w);
+  env.Reset(3);
+  policy.BeginEpisode(env, 0);
+  const auto expected = ExpectedQInt(*learner, env);
+  const world::Move m0 = policy.Act(env, 0);
+  EXPECT_EQ(policy.q_int_last(0), expected[0]);
+  EXPECT_EQ(policy.q_int_last(1), expected[1]);
+  env.Choose(0, m0);
+  env.Choose(1, policy.Act(env, 1));
+  const uint8_t returning[2] = {0, 0};
+  policy.BeforeStep(env, returning);
+  env.Step();
+  policy.EndStep(env);
+  ASSERT_FALSE(env.UgvHears(1));
+  env.Choose(0, policy.Act(env, 0));
+  EXPECT_EQ(policy.q_int_last(1), expected[1]);  // the lost UAV heard nothing new
+  EXPECT_NE(policy.q_int_last(0), expected[0]);  // UAV 0 got this step's values
+}
+
+TEST(SertPlus, LostUavActsOnTheFormulaAndTheUgvShadowsIt) {
+  auto w = LossWorld();
+  auto learner = FixedLearner(*w, 12);
+  FaultTolerantPolicy policy(learner, {}, ExecutionMode::kPlus, "sert-dqn+");
+  world::Env env(w);
+  env.Reset(3);
+  policy.BeginEpisode(env, 0);
+  const uint8_t returning[2] = {0, 0};
+  std::set<int> predicted;
+  std::set<int> visited = {env.truth().Index(env.pos(1))};
+  for (int t = 0; t < 5; ++t) {
+    const bool lost = !env.UgvHears(1);
+    env.Choose(0, policy.Act(env, 0));
+    const QRow q_int_last = policy.q_int_last(1);
+    world::LocalScratch own;
+    const QRow q1 = QOf(*learner, 1, world::MakeLocalView(env, 1, world::ObsKind::kLocal, own));
+    const world::Move m1 = policy.Act(env, 1);
+    EXPECT_EQ(m1, lost ? LostUavMove(q1, q_int_last, 2, env.LegalMask(1))
+                       : GreedyMove(q1, env.LegalMask(1)))
+        << "step " << t;
+    env.Choose(1, m1);
+    if (lost) {
+      // The UGV's view of UAV 1, built by hand: its broadcast map, its belief of both
+      // positions, UAV 0's target of this step, connected = 0.
+      const Pos believed = env.UgvBelievedPos(1);
+      const Pos others[1] = {env.UgvBelievedPos(0)};
+      const Pos targets[1] = {env.PendingTarget(0)};
+      LocalView v;
+      v.rows = 5;
+      v.cols = 5;
+      v.cdm = env.ugv_broadcast_cdm();
+      v.self = believed;
+      v.others = others;
+      v.num_others = 1;
+      v.targets = targets;
+      v.num_targets = 1;
+      v.endurance_left = env.endurance_left();
+      v.connected = false;
+      world::LocalScratch s;
+      const LocalView got = policy.ShadowView(env, 1, s);
+      EXPECT_EQ(got.self, v.self);
+      EXPECT_EQ(got.num_others, 1);
+      EXPECT_EQ(got.others[0], others[0]);
+      EXPECT_EQ(got.num_targets, 1);
+      EXPECT_EQ(got.targets[0], targets[0]);
+      EXPECT_EQ(got.cdm, v.cdm);
+      EXPECT_FALSE(got.connected);
+      const QRow qs = QOf(*learner, 1, v);
+      const Pos want =
+          world::Apply(believed, LostUavMove(qs, q_int_last, 2, InGrid(believed, 5, 5)));
+      policy.BeforeStep(env, returning);
+      EXPECT_EQ(env.PredictedPos(1), want) << "step " << t;
+      EXPECT_TRUE(env.Predicted(1, env.truth().Index(want)));
+      predicted.insert(env.truth().Index(want));
+    } else {
+      policy.BeforeStep(env, returning);
+      EXPECT_EQ(env.PredictedPos(1), world::kNoPos);
+    }
+    env.Step();
+    policy.EndStep(env);
+    if (lost) visited.insert(env.truth().Index(env.pos(1)));
+    if (env.done()) break;
+  }
+  ASSERT_TRUE(env.UgvHears(1));  // the window [1, 5) is over
+  int wrong = 0;
+  for (int c : predicted) wrong += visited.count(c) == 0 ? 1 : 0;
+  EXPECT_EQ(policy.prediction_stats().predicted_cells, static_cast<int>(predicted.size()));
+  EXPECT_EQ(policy.prediction_stats().wrong_predictions, wrong);
+}
+
+TEST(SertPlus, NeedsASertDqnLearner) {
+  auto w = LossWorld();
+  EXPECT_THROW(FaultTolerantPolicy(FixedLearner(*w, 1, "madqn"), {}, ExecutionMode::kPlus, "x"),
+               InputError);
+}
+
+TEST(StaleMode, MakesNoPredictionAndMatchesTheGreedyLearnedPolicy) {
+  // Without +, under the same comm loss, the episode is exactly LearnedPolicy's.
+  auto w = LossWorld();
+  auto learner = FixedLearner(*w, 13);
+  FaultTolerantPolicy stale(learner, {}, ExecutionMode::kStale, "sert-dqn");
+  train::LearnedPolicy plain(learner, "sert-dqn");
+  world::Env env(w);
+  for (int k = 0; k < 5; ++k) {
+    const uint64_t seed = planners::EpisodeSeed(9, k);
+    const FaultEpisode a = RunFaultEpisode(env, stale, &stale, seed);
+    const world::EpisodeMetrics b = planners::RunEpisode(env, plain, seed);
+    EXPECT_EQ(a.metrics.steps, b.steps);
+    EXPECT_EQ(a.metrics.overlap_cells, b.overlap_cells);
+    EXPECT_EQ(a.metrics.coverage_curve, b.coverage_curve);
+    EXPECT_EQ(a.faults.predicted_cells, 0);
+    EXPECT_EQ(a.faults.first_fault_step, 1);
+    EXPECT_GT(a.faults.steps_disconnected, 0);
+  }
+}
+
+}  // namespace
+}  // namespace sert::fault
