@@ -1,42 +1,111 @@
 // `sert eval`: rolls out the greedy policy of a trained run on fresh seeded episodes and
-// writes metrics.csv and summary.json with the same columns as `sert simulate`, so learned
-// and classical planners compare directly. The scenario is the run's own unless --preset /
-// --scenario give another (same grid and fleet size, e.g. with faults); --set overrides
-// either.
+// writes metrics.csv and summary.json with the columns of `sert simulate` followed by the
+// fault columns of fault/fault_runner.h, so learned and classical planners compare directly.
+// The scenario is the run's own unless --preset / --scenario give another (same grid, e.g.
+// with faults); --faults FILE replaces the [faults] table, and --set overrides either.
+// --algo sert-dqn+ flies a SERT-DQN run with the fault-tolerant execution of DESIGN.md §5
+// (paper §4.5); the run's own algorithm flies it greedily on each UAV's (stale) view. A bank
+// run (sert train --fleet-sizes) flies its member for the scenario's fleet size, and the
+// survivors of failures switch to the member for the new size.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "commands.h"
 #include "results_output.h"
 #include "scenario_loading.h"
+#include "sert/core/atomic_file.h"
 #include "sert/core/error.h"
+#include "sert/core/progress.h"
+#include "sert/fault/fault_runner.h"
+#include "sert/fault/fault_tolerant_policy.h"
 #include "sert/train/evaluate.h"
+#include "sert/train/policy_bank_run.h"
 #include "sert/train/trainer.h"
 
 namespace sert::cli {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 struct EvalArgs {
   std::string run_dir;
   ScenarioArgs scenario;
+  std::string faults_file;
+  std::string algo;
   int episodes = 100;
   uint64_t seed = 1;
   std::string out_dir;
   std::string trace_file;
 };
 
+// Replaces src's [faults] with the file's, then re-applies the --set faults.* overrides.
+void ApplyFaultsFile(ConfigSource& src, const std::string& file,
+                     const std::vector<std::string>& overrides) {
+  const toml::table t = config::ParseTomlFile(file);
+  for (const auto& [key, value] : t) {
+    if (key.str() != "faults") {
+      ThrowInput("{}: unexpected key '{}' (a faults file holds one [faults] table)", file,
+                 key.str());
+    }
+  }
+  const toml::table* faults = t["faults"].as_table();
+  if (faults == nullptr) ThrowInput("{}: no [faults] table", file);
+  src.table.insert_or_assign("faults", *faults);
+  src.source += " + " + file;
+  for (const std::string& o : overrides) {
+    if (o.rfind("faults.", 0) == 0) config::ApplyOverride(src.table, o);
+  }
+}
+
+nlohmann::json ConfigJson(world::ScenarioConfig cfg) {
+  toml::table t;
+  config::Writer w(t);
+  cfg.Visit(w);
+  std::ostringstream ss;
+  ss << toml::json_formatter{t};
+  return nlohmann::json::parse(ss.str());
+}
+
+std::string MetricsWithFaultsCsv(const std::vector<fault::FaultEpisode>& episodes,
+                                 uint64_t run_seed) {
+  std::vector<world::EpisodeMetrics> base;
+  base.reserve(episodes.size());
+  for (const auto& e : episodes) base.push_back(e.metrics);
+  std::istringstream lines(MetricsCsv(base, run_seed));
+  std::string csv;
+  std::string line;
+  for (int row = -1; std::getline(lines, line); ++row) {
+    csv += line;
+    if (row < 0) {
+      for (const auto& [name, v] : fault::FaultScalars(fault::FaultMetrics{})) csv += "," + name;
+    } else {
+      for (const auto& [name, v] : fault::FaultScalars(episodes[static_cast<size_t>(row)].faults)) {
+        fmt::format_to(std::back_inserter(csv), ",{}", v);
+      }
+    }
+    csv += "\n";
+  }
+  return csv;
+}
+
 void RunEval(const EvalArgs& args) {
-  namespace fs = std::filesystem;
-  const train::RunConfig run_cfg = train::ReadRunConfig(args.run_dir);
-  LoadedScenario sc;
-  if (args.scenario.scenario_file.empty() && args.scenario.preset.empty()) {
-    // The run's own scenario (its saved config), with any --map / --set on top.
-    ConfigSource src;
-    const std::string path = (fs::path(args.run_dir) / "config.toml").string();
+  ConfigSource src;
+  const bool own_scenario = args.scenario.scenario_file.empty() && args.scenario.preset.empty();
+  if (own_scenario) {
+    // The run's own scenario (its saved config; a bank's largest fleet), with --map / --set.
+    std::string run = args.run_dir;
+    if (train::IsBankRun(run)) {
+      const auto sizes = train::BankFleetSizes(run);
+      run = train::BankMemberDir(run, *std::max_element(sizes.begin(), sizes.end()));
+    }
+    const std::string path = (fs::path(run) / "config.toml").string();
+    if (!fs::exists(path)) ThrowInput("'{}' is not a run directory: {} is missing", run, path);
     src.table = config::ParseTomlFile(path);
     src.source = path;
     src.name = fs::path(args.run_dir).filename().string();
@@ -45,21 +114,82 @@ void RunEval(const EvalArgs& args) {
       config::ApplyOverride(src.table, "map.file=\"" + map + "\"");
     }
     for (const std::string& o : args.scenario.overrides) config::ApplyOverride(src.table, o);
-    sc = BuildScenario(src, ReadConfig<train::RunConfig>(src).scenario);
   } else {
-    sc = LoadScenario(args.scenario);
+    src = LoadConfigSource(args.scenario);
   }
-  auto learner = train::LoadTrainedLearner(args.run_dir, run_cfg, *sc.world);
-  train::LearnedPolicy policy(learner, run_cfg.learner.algo);
-  RolloutRequest req;
-  req.label = run_cfg.learner.algo;
-  req.episodes = args.episodes;
-  req.seed = args.seed;
-  req.out_dir = args.out_dir;
-  req.trace_file = args.trace_file;
-  req.extra["run"] = args.run_dir;
-  req.extra["algo"] = run_cfg.learner.algo;
-  RunAndWriteRollouts(sc, policy, req);
+  if (!args.faults_file.empty()) ApplyFaultsFile(src, args.faults_file, args.scenario.overrides);
+  const world::ScenarioConfig scenario = own_scenario ? ReadConfig<train::RunConfig>(src).scenario
+                                                      : ReadConfig<world::ScenarioConfig>(src);
+  const LoadedScenario sc = BuildScenario(src, scenario);
+  const int fleet = sc.world->num_uavs();
+
+  const std::string member = train::RunForFleet(args.run_dir, fleet);
+  const train::RunConfig run_cfg = train::ReadRunConfig(member);
+  const std::string algo = args.algo.empty() ? run_cfg.learner.algo : args.algo;
+  const bool plus = algo == "sert-dqn+";
+  if (!plus && algo != run_cfg.learner.algo) {
+    ThrowInput(
+        "--algo {} does not match the run's learner.algo = \"{}\" (a run evaluates its own "
+        "algorithm, or sert-dqn+ for a sert-dqn run)",
+        algo, run_cfg.learner.algo);
+  }
+  auto learner = train::LoadTrainedLearner(member, run_cfg, *sc.world);
+  fault::FaultTolerantPolicy policy(
+      learner, train::LoadPolicyBank(args.run_dir, sc.config, src.base_dir, fleet),
+      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, algo);
+
+  world::Env env(sc.world);
+  std::unique_ptr<planners::CsvTrace> trace;
+  if (!args.trace_file.empty()) trace = std::make_unique<planners::CsvTrace>();
+  Progress progress(algo, args.episodes);
+  int successes = 0;
+  const auto episodes = fault::RunFaultEpisodes(
+      env, policy, plus ? &policy : nullptr, args.seed, args.episodes, trace.get(),
+      [&](int k, const fault::FaultEpisode& e) {
+        successes += e.metrics.success ? 1 : 0;
+        progress.Update(k + 1, fmt::format("success {:.0f}%", 100.0 * successes / (k + 1)));
+      });
+  progress.Finish();
+
+  std::vector<world::EpisodeMetrics> base;
+  for (const auto& e : episodes) base.push_back(e.metrics);
+  nlohmann::json summary = planners::Summarize(base);
+  summary["faults"] = fault::SummarizeFaults(episodes);
+  summary["policy"] = algo;
+  summary["seed"] = args.seed;
+  summary["scenario"] = sc.name;
+  summary["config"] = ConfigJson(sc.config);
+  summary["run"] = args.run_dir;
+  summary["algo"] = algo;
+
+  const fs::path out(args.out_dir);
+  WriteFileAtomic(out / "metrics.csv", MetricsWithFaultsCsv(episodes, args.seed));
+  WriteFileAtomic(out / "summary.json", summary.dump(2) + "\n");
+  WriteFileAtomic(out / "config.toml", config::ToToml(sc.config) + "\n");
+  if (trace) WriteFileAtomic(args.trace_file, trace->text());
+
+  const auto& m = summary["metrics"];
+  const auto& f = summary["faults"];
+  auto mean = [&](const char* name) { return m[name]["mean"].get<double>(); };
+  fmt::print("{}: {}, {} episodes, seed {}\n", sc.name, algo, args.episodes, args.seed);
+  fmt::print("  success rate        {:.1f} %\n", 100.0 * summary["success_rate"].get<double>());
+  fmt::print("  coverage time       {:.1f} s (sd {:.1f})\n", mean("coverage_time_s"),
+             m["coverage_time_s"]["std"].get<double>());
+  fmt::print("  mission time        {:.1f} s\n", mean("mission_time_s"));
+  fmt::print("  overlap cells       {:.2f}\n", mean("overlap_cells"));
+  fmt::print("  lower bound         {:.1f} s\n", mean("lb_s"));
+  fmt::print("  gap to lower bound  {:.3f}\n", summary["mean_lb_gap"].get<double>());
+  if (sc.config.faults.Any()) {
+    fmt::print("  steps disconnected  {:.2f}\n", f["steps_disconnected"]["mean"].get<double>());
+    fmt::print("  predicted cells     {:.2f} ({:.2f} wrong)\n",
+               f["predicted_cells"]["mean"].get<double>(),
+               f["wrong_predictions"]["mean"].get<double>());
+    fmt::print("  UAVs failed         {:.2f}, returned {:.2f}\n", mean("uavs_failed"),
+               f["uavs_returned"]["mean"].get<double>());
+  }
+  fmt::print("  wrote {}, {}, {}{}\n", (out / "metrics.csv").string(),
+             (out / "summary.json").string(), (out / "config.toml").string(),
+             trace ? ", " + args.trace_file : std::string());
 }
 
 }  // namespace
@@ -71,6 +201,12 @@ void AddEvalCommand(CLI::App& app) {
       ->required()
       ->type_name("RUN_DIR");
   AddScenarioOptions(*cmd, args->scenario);
+  cmd->add_option("--faults", args->faults_file,
+                  "fault schedule: a TOML file with a [faults] table")
+      ->type_name("FILE");
+  cmd->add_option("--algo", args->algo,
+                  "sert-dqn+ for fault-tolerant execution of a sert-dqn run; default: the run's")
+      ->check(CLI::IsMember({"sert-dqn+", "sert-dqn", "madqn", "qmix", "vdn"}));
   cmd->add_option("--episodes", args->episodes, "evaluation episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 100'000'000));

@@ -1,7 +1,8 @@
 // `sert train`: trains a learner (SERT-DQN, MADQN, QMIX or VDN) on a scenario and writes a
 // run directory (train/trainer.h): the resolved config, the learning curve, periodic atomic
 // checkpoints and the final model. `--resume RUN_DIR` continues from the last checkpoint
-// and ends with exactly the result of an uninterrupted run.
+// and ends with exactly the result of an uninterrupted run. `--fleet-sizes 1,2,3` trains a
+// policy bank instead (train/policy_bank_run.h): one run per fleet size under RUN_DIR.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "scenario_loading.h"
 #include "sert/agents/learner_presets.h"
 #include "sert/core/error.h"
+#include "sert/train/policy_bank_run.h"
 #include "sert/train/trainer.h"
 
 namespace sert::cli {
@@ -29,6 +31,7 @@ struct TrainArgs {
   std::string out_dir;
   std::string resume_dir;
   std::string learner_preset;  // --learner-preset: paper | tuned
+  std::string fleet_sizes;     // "1,2,3": a policy bank, one sub-run per fleet size
 };
 
 void PrintOutcome(const train::TrainOutcome& o, const std::string& run_dir) {
@@ -64,6 +67,18 @@ void RunTrain(const TrainArgs& args) {
   if (!args.learner_preset.empty()) agents::ApplyLearnerPreset(src.table, args.learner_preset);
   const auto cfg = ReadConfig<train::RunConfig>(src);
   BuildScenario(src, cfg.scenario);  // validates the scenario against its map up front
+  if (!args.fleet_sizes.empty()) {
+    const std::vector<int> sizes = train::ParseFleetSizes(args.fleet_sizes);
+    for (int k : sizes) BuildScenario(src, train::BankMemberConfig(cfg, k).scenario);
+    fmt::print("training a {} policy bank on {} for fleet sizes {} ({} episodes each, seed {})\n",
+               cfg.learner.algo, src.name, args.fleet_sizes, cfg.train.episodes, cfg.train.seed);
+    const auto outcomes = train::TrainBank(cfg, sizes, src.base_dir, args.out_dir);
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      fmt::print("fleet of {}:\n", sizes[k]);
+      PrintOutcome(outcomes[k], train::BankMemberDir(args.out_dir, sizes[k]));
+    }
+    return;
+  }
   fmt::print("training {} on {} for {} episodes (seed {})\n", cfg.learner.algo, src.name,
              cfg.train.episodes, cfg.train.seed);
   PrintOutcome(train::Train(cfg, src.base_dir, args.out_dir), args.out_dir);
@@ -100,6 +115,9 @@ void AddTrainCommand(CLI::App& app) {
       ->type_name("NAME");
   cmd->add_option("--resume", args->resume_dir, "continue the run in RUN_DIR")
       ->type_name("RUN_DIR");
+  cmd->add_option("--fleet-sizes", args->fleet_sizes,
+                  "train a policy bank: one sub-run per fleet size, e.g. 1,2,3")
+      ->type_name("K,K,...");
   cmd->callback([args] { RunTrain(*args); });
 }
 
