@@ -33,3 +33,6 @@ if(TARGET sert_cli_tests AND TARGET sert)
 endif()
 sert_test_suite(convergence convergence DEPS sert_train)
 sert_test_suite(experiments experiments DEPS sert_experiments)
+if(TARGET sert_experiments_tests AND TARGET sert)
+  add_dependencies(sert_experiments_tests sert)  # the --quick runs use the built binary
+endif()

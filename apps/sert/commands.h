@@ -10,9 +10,11 @@ namespace sert::cli {
 
 inline constexpr std::string_view kVersion = "0.1.0";
 
-void AddSimulateCommand(CLI::App& app);  // cmd_simulate.cc
-void AddMapCommand(CLI::App& app);       // cmd_map.cc
-void AddTrainCommand(CLI::App& app);     // cmd_train.cc
-void AddEvalCommand(CLI::App& app);      // cmd_eval.cc
+void AddSimulateCommand(CLI::App& app);    // cmd_simulate.cc
+void AddMapCommand(CLI::App& app);         // cmd_map.cc
+void AddTrainCommand(CLI::App& app);       // cmd_train.cc
+void AddEvalCommand(CLI::App& app);        // cmd_eval.cc
+void AddExperimentCommand(CLI::App& app);  // cmd_experiment.cc
+void AddRenderCommand(CLI::App& app);      // cmd_render.cc
 
 }  // namespace sert::cli

@@ -28,6 +28,8 @@ int Main(int argc, char** argv) {
   sert::cli::AddTrainCommand(app);
   sert::cli::AddEvalCommand(app);
   sert::cli::AddMapCommand(app);
+  sert::cli::AddExperimentCommand(app);
+  sert::cli::AddRenderCommand(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

@@ -1,0 +1,54 @@
+// The algorithms of the experiments (DESIGN.md §6; paper §5.2-5.7) and how each one is
+// trained and evaluated. An algorithm entry of a spec is a name; `ModeOf` maps it to an
+// evaluation mode in one place:
+//   sert-dqn              SERT-DQN, similarity replay (paper §4), greedy learned policy
+//   sert-dqn-shared       SERT-DQN with uniform sampling of the shared buffer (§5.2 ablation)
+//   sert-dqn-independent  SERT-DQN with per-UAV buffers (§5.2 ablation)
+//   sert-dqn+             SERT-DQN trained as above, executed with the fault layer (§4.5)
+//   madqn | qmix | vdn    the baselines (§5.4, §5.6)
+//   greedy                the greedy frontier planner: the classical reference, no training
+// The coverage lower bound is not an algorithm: every episode row carries it (lb_s), and the
+// summaries report it as the reference "lower-bound".
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sert/train/run_config.h"
+#include "sert/world/policy.h"
+#include "sert/world/world.h"
+
+namespace sert::experiments {
+
+enum class EvalKind {
+  kPlanner,        // a non-learning planner (no training)
+  kLearned,        // the greedy policy of a trained learner
+  kFaultTolerant,  // SERT-DQN+ execution of a trained SERT-DQN learner (fault layer)
+};
+
+struct AlgoMode {
+  std::string name;
+  EvalKind kind = EvalKind::kLearned;
+  std::string learner_algo;  // learner.algo of the training run (learned kinds)
+  std::string sampler;       // replay.sampler of the training run (learned kinds)
+  std::string planner;       // planners::MakePlanner name (kPlanner)
+  // False where this build cannot run the algorithm; `missing` says why.
+  bool available = true;
+  std::string missing;
+};
+
+// The evaluation mode of algorithm `name`; InputError listing the known names otherwise.
+AlgoMode ModeOf(const std::string& name);
+const std::vector<std::string>& AlgorithmNames();
+
+// The training overrides of a learned mode (learner.algo, replay.sampler).
+std::vector<std::string> TrainOverrides(const AlgoMode& mode);
+
+// The evaluation policy of `mode` for `world`: for learned kinds, the model of the trained
+// run in `run_dir` (whose config is `run_cfg`); for planners, the planner.
+std::unique_ptr<world::Policy> MakeEvalPolicy(const AlgoMode& mode, const std::string& run_dir,
+                                              const train::RunConfig& run_cfg,
+                                              const world::World& world);
+
+}  // namespace sert::experiments

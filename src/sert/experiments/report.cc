@@ -1,0 +1,235 @@
+// report.md (see report.h).
+#include "sert/experiments/report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+
+#include "sert/experiments/aggregate.h"
+
+namespace sert::experiments {
+
+using nlohmann::json;
+
+namespace {
+
+const json* FindCell(const json& summary, const std::string& cond, const std::string& algo) {
+  for (const json& c : summary["cells"]) {
+    if (c["condition"] == cond && c["algo"] == algo) return &c;
+  }
+  return nullptr;
+}
+
+std::string MeanCi(const json& cell, const std::string& metric) {
+  if (!cell["metrics"].contains(metric)) return "–";
+  const json& m = cell["metrics"][metric];
+  const double mean = m["mean"].get<double>();
+  const double ci = m["ci95"].get<double>();
+  const int digits = std::abs(mean) >= 100 ? 1 : (std::abs(mean) >= 1 ? 2 : 3);
+  if (m["n"].get<int>() < 2) return fmt::format("{:.{}f}", mean, digits);
+  return fmt::format("{:.{}f} ± {:.{}f}", mean, digits, ci, digits);
+}
+
+template <typename... Args>
+void Out(std::string& md, fmt::format_string<Args...> format, Args&&... args) {
+  fmt::format_to(std::back_inserter(md), format, std::forward<Args>(args)...);
+}
+
+bool IsLearned(const std::string& algo) { return ModeOf(algo).kind != EvalKind::kPlanner; }
+
+}  // namespace
+
+bool HigherIsBetter(const std::string& metric) {
+  static const std::vector<std::string> kHigher = {
+      "joint_return",           "success",       "covered_fraction",     kCoverageAt100s,
+      "train_return_last10pct", "covered_cells", "effective_coverage_m2"};
+  return std::find(kHigher.begin(), kHigher.end(), metric) != kHigher.end();
+}
+
+std::string ReportMarkdown(const ExperimentSpec& spec, const json& summary,
+                           const ReportContext& ctx) {
+  std::string md;
+  Out(md, "# {}: {}\n\n", spec.name, spec.title);
+  Out(md, "Paper §{}. {}\n\n", spec.paper_section, spec.description);
+
+  // ---- what was run ----
+  Out(md, "## What was run\n\n");
+  Out(md, "| | |\n|---|---|\n");
+  Out(md, "| size | {} |\n", ctx.quick ? "quick (CI size, not the paper's)" : "full (the paper's)");
+  Out(md, "| seeds | {} |\n", summary["seeds"].get<int>());
+  Out(md, "| training episodes per run | {} |\n", summary["train_episodes"].get<int>());
+  Out(md, "| evaluation episodes per run | {} (fresh seeded episodes, greedy policy) |\n",
+      summary["eval_episodes"].get<int>());
+  std::string algos;
+  for (const auto& a : spec.algorithms) algos += (algos.empty() ? "" : ", ") + a;
+  Out(md, "| algorithms | {} (+ the coverage lower bound) |\n", algos);
+  std::string conds;
+  for (const auto& c : spec.conditions) {
+    if (!ctx.conditions_run.empty() &&
+        std::find(ctx.conditions_run.begin(), ctx.conditions_run.end(), c.key) ==
+            ctx.conditions_run.end()) {
+      continue;
+    }
+    conds += (conds.empty() ? "" : ", ") + c.label;
+  }
+  Out(md, "| conditions | {} |\n", conds);
+  Out(md, "| runs finished | {} of {}{} |\n", ctx.runs_finished, ctx.runs_total,
+      ctx.shard.empty() ? "" : " (shard " + ctx.shard + ")");
+  Out(md, "| wall time | {:.1f} s |\n", ctx.wall_s);
+  Out(md, "| CPU time of the runs | {:.1f} s (one thread per run) |\n\n", ctx.cpu_s);
+  if (!ctx.cost.empty()) {
+    Out(md, "Training cost per algorithm (measured here; sums over the finished runs):\n\n");
+    Out(md, "| algorithm | training env steps | training CPU s | ms per env step |\n");
+    Out(md, "|---|---|---|---|\n");
+    for (const auto& [algo, c] : ctx.cost) {
+      Out(md, "| {} | {} | {:.1f} | {:.3f} |\n", algo, c.env_steps, c.cpu_s,
+          c.env_steps > 0 ? 1000.0 * c.cpu_s / static_cast<double>(c.env_steps) : 0.0);
+    }
+    Out(md, "\n");
+  }
+  Out(md, "Command:\n\n```sh\n{}\n```\n\n", ctx.command);
+  for (const AlgoMode& m : ctx.missing) {
+    Out(md, "**Missing: {}** — {}. Its rows are absent from every table and plot below.\n\n",
+        m.name, m.missing);
+  }
+  if (!summary["diverged"].empty()) {
+    Out(md, "**Diverged runs** (left out of the statistics):\n\n");
+    for (const json& d : summary["diverged"]) {
+      Out(md, "- {}: {}\n", d["id"].get<std::string>(), d["error"].get<std::string>());
+    }
+    Out(md, "\n");
+  }
+
+  // ---- measured table ----
+  Out(md, "## Measured\n\n");
+  Out(md,
+      "Mean ± half-width of the 95 % confidence interval over seeds (each seed: the mean over "
+      "its evaluation episodes). coverage_time_s is the task completion time (the last free "
+      "cell first covered; censored at the endurance bound when coverage fails).\n\n");
+  std::vector<std::string> cols = spec.metrics;
+  if (std::find(cols.begin(), cols.end(), "lb_gap") == cols.end()) cols.emplace_back("lb_gap");
+  Out(md, "| condition | algorithm |");
+  for (const auto& c : cols) Out(md, " {} |", c);
+  Out(md, "\n|---|---|");
+  for (size_t k = 0; k < cols.size(); ++k) Out(md, "---|");
+  Out(md, "\n");
+  std::vector<std::string> rows = spec.algorithms;
+  rows.emplace_back(kLowerBound);
+  for (const Condition& cond : spec.conditions) {
+    for (const auto& algo : rows) {
+      const json* cell = FindCell(summary, cond.key, algo);
+      if (cell == nullptr) continue;
+      Out(md, "| {} | {} |", cond.label, algo);
+      for (const auto& c : cols) Out(md, " {} |", MeanCi(*cell, c));
+      Out(md, "\n");
+    }
+  }
+  Out(md, "\n");
+  bool any_train = false;
+  for (const json& c : summary["cells"]) {
+    any_train = any_train || c["metrics"].contains("train_return_last10pct");
+  }
+  if (any_train) {
+    Out(md, "Training return over the last tenth of training (mean ± 95 % CI over seeds):\n\n");
+    Out(md, "| condition | algorithm | return |\n|---|---|---|\n");
+    for (const Condition& cond : spec.conditions) {
+      for (const auto& algo : spec.algorithms) {
+        const json* cell = FindCell(summary, cond.key, algo);
+        if (cell == nullptr || !(*cell)["metrics"].contains("train_return_last10pct")) continue;
+        Out(md, "| {} | {} | {} |\n", cond.label, algo, MeanCi(*cell, "train_return_last10pct"));
+      }
+    }
+    Out(md, "\n");
+  }
+
+  // ---- paper numbers ----
+  if (!spec.paper.empty()) {
+    Out(md, "## Beside the paper\n\n");
+    Out(md, "| condition | algorithm | metric | paper | measured | measured − paper |\n");
+    Out(md, "|---|---|---|---|---|---|\n");
+    for (const PaperValue& p : spec.paper) {
+      const json* cell = FindCell(summary, p.condition, p.algo);
+      if (cell == nullptr || !(*cell)["metrics"].contains(p.metric)) {
+        Out(md, "| {} | {} | {} | {} | not run | – |\n", p.condition, p.algo, p.metric, p.value);
+        continue;
+      }
+      const double mean = (*cell)["metrics"][p.metric]["mean"].get<double>();
+      Out(md, "| {} | {} | {} | {} | {} | {:+.1f} |\n", p.condition, p.algo, p.metric, p.value,
+          MeanCi(*cell, p.metric), mean - p.value);
+    }
+    Out(md, "\n");
+  }
+
+  // ---- agreement ----
+  Out(md, "## Agreement with the paper\n\n");
+  Out(md, "The paper: {}.\n\n", spec.paper_claim);
+  std::vector<std::string> learned;
+  for (const auto& a : spec.algorithms) {
+    if (IsLearned(a) && ModeOf(a).available) learned.push_back(a);
+  }
+  if (learned.size() >= 2) {
+    const std::string& proposed = learned.front();
+    for (const std::string& metric : {spec.metrics.front()}) {
+      const bool higher = HigherIsBetter(metric);
+      Out(md,
+          "On {} ({} is better), {} against each baseline per condition (✓ better; "
+          "'clear' where the 95 % intervals do not overlap):\n\n",
+          metric, higher ? "higher" : "lower", proposed);
+      int better = 0, worse = 0, total = 0;
+      for (const Condition& cond : spec.conditions) {
+        const json* p = FindCell(summary, cond.key, proposed);
+        if (p == nullptr) continue;
+        for (size_t b = 1; b < learned.size(); ++b) {
+          const json* q = FindCell(summary, cond.key, learned[b]);
+          if (q == nullptr) continue;
+          const json& pm = (*p)["metrics"][metric];
+          const json& qm = (*q)["metrics"][metric];
+          const double d = pm["mean"].get<double>() - qm["mean"].get<double>();
+          const bool tie = d == 0;
+          const bool wins = higher ? d > 0 : d < 0;
+          const bool clear = std::abs(d) > pm["ci95"].get<double>() + qm["ci95"].get<double>() &&
+                             pm["n"].get<int>() > 1;
+          ++total;
+          better += wins ? 1 : 0;
+          worse += !wins && !tie ? 1 : 0;
+          Out(md, "- {}: {} {} vs {} {} → {}\n", cond.label, proposed, MeanCi(*p, metric),
+              learned[b], MeanCi(*q, metric),
+              tie ? "= (tie)"
+                  : std::string(wins ? "✓" : "✗") +
+                        (clear ? " (clear)" : " (within the intervals)"));
+        }
+      }
+      const char* verdict = total == 0                 ? "cannot test"
+                            : better == total          ? "agrees with"
+                            : worse == 0               ? "neither confirms nor contradicts (ties)"
+                            : better == 0 && worse > 0 ? "contradicts"
+                                                       : "only partly agrees with";
+      Out(md,
+          "\n{} is better in {}, worse in {} of {} comparisons: the measurement {} the "
+          "paper's ordering{}.\n\n",
+          proposed, better, worse, total, verdict,
+          ctx.quick ? " (a quick run: tens of training episodes, so the learned policies are "
+                      "barely trained and this says nothing about the paper)"
+                    : "");
+    }
+  } else {
+    Out(md, "One learned algorithm only: the comparison is against the references below.\n\n");
+  }
+  Out(md,
+      "References: the greedy frontier planner (no learning) and the coverage lower bound "
+      "(DESIGN.md §2; valid for any online policy) are in the table above; lb_gap is "
+      "coverage time / lower bound − 1.\n\n");
+
+  // ---- plots ----
+  Out(md, "## Plots\n\n");
+  if (!ctx.plot_error.empty()) Out(md, "Plots were not made: {}\n\n", ctx.plot_error);
+  for (const auto& p : ctx.plots) Out(md, "- [{}]({})\n", p, p);
+  if (!ctx.plots.empty()) Out(md, "\n");
+  Out(md,
+      "Data: results.csv (one row per run × evaluation episode), summary.json, "
+      "learning_curves.csv, coverage_curves.csv, paths/.\n");
+  return md;
+}
+
+}  // namespace sert::experiments

@@ -1,0 +1,213 @@
+// One training + evaluation run (see run_one.h).
+#include "sert/experiments/run_one.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "sert/core/atomic_file.h"
+#include "sert/core/config.h"
+#include "sert/core/error.h"
+#include "sert/experiments/algorithms.h"
+#include "sert/experiments/path_record.h"
+#include "sert/planners/rollout.h"
+#include "sert/train/trainer.h"
+#include "sert/world/env.h"
+
+namespace sert::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kCoverageProbeS = 100.0;  // paper Fig. 13: coverage rate after 100 s
+
+// Trains the run into `train_dir`, resuming a checkpoint left by a killed invocation.
+// Returns "" on success, else the divergence message.
+std::string TrainOrResume(const train::RunConfig& cfg, const std::string& train_dir) {
+  const fs::path dir(train_dir);
+  const train::TrainOptions quiet{.progress = false};
+  if (fs::exists(dir / "config.toml") &&
+      config::ToToml(train::ReadRunConfig(train_dir)) != config::ToToml(cfg)) {
+    ThrowInput(
+        "{} holds a training run of another config (was the spec or the base config "
+        "changed?); use a fresh --out",
+        train_dir);
+  }
+  try {
+    if (fs::exists(dir / "model.safetensors")) return "";
+    if (fs::exists(dir / "checkpoint" / "loop.json") ||
+        fs::exists(dir / "checkpoint.old" / "loop.json")) {
+      train::Resume(train_dir, quiet);
+      return "";
+    }
+    // Killed before its first checkpoint: nothing to keep.
+    fs::remove_all(dir);
+    train::Train(cfg, "", train_dir, quiet);
+    return "";
+  } catch (const NumericError& e) {
+    return e.what();
+  }
+}
+
+// learning_curve.csv of the run as {"episode": [...], "return": [...], ...} (every column).
+nlohmann::json ReadLearningCurve(const std::string& train_dir) {
+  const fs::path path = fs::path(train_dir) / "learning_curve.csv";
+  nlohmann::json out = nlohmann::json::object();
+  if (!fs::exists(path)) return out;
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  std::vector<std::string> names;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::string cur;
+    for (char ch : l) {
+      if (ch == ',') {
+        f.push_back(cur);
+        cur.clear();
+      } else {
+        cur += ch;
+      }
+    }
+    f.push_back(cur);
+    return f;
+  };
+  if (!std::getline(in, line)) return out;
+  names = split(line);
+  for (const auto& n : names) out[n] = nlohmann::json::array();
+  // Only the columns the plots and reports read; losses are blank before training starts.
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    for (size_t k = 0; k < names.size() && k < f.size(); ++k) {
+      if (f[k].empty()) {
+        out[names[k]].push_back(nullptr);
+      } else {
+        out[names[k]].push_back(std::stod(f[k]));
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string RunConfigHash(const ExperimentSpec& spec, const Size& size, const RunKey& run) {
+  const std::string text = config::ToToml(TrainConfigOf(spec, size, run)) +
+                           config::ToToml(EvalConfigOf(spec, size, run)) +
+                           fmt::format("eval_episodes={}\nalgo={}\n", size.eval_episodes, run.algo);
+  return fmt::format("{:016x}", config::Fnv1a(text));
+}
+
+bool RunFinished(const std::string& run_dir) {
+  return fs::exists(fs::path(run_dir) / "result.json");
+}
+
+std::vector<std::pair<std::string, double>> EpisodeColumns(const world::EpisodeMetrics& m,
+                                                           double dt_s) {
+  auto cols = world::ScalarMetrics(m);
+  // coverage_curve[k] is the covered fraction after k steps; an ended episode keeps its last.
+  double at100 = 0;
+  if (!m.coverage_curve.empty()) {
+    const auto k = static_cast<size_t>(std::llround(kCoverageProbeS / dt_s));
+    at100 = m.coverage_curve[std::min(k, m.coverage_curve.size() - 1)];
+  }
+  cols.emplace_back(kCoverageAt100s, at100);
+  return cols;
+}
+
+nlohmann::json ExecuteRun(const ExperimentSpec& spec, const Size& size, const RunKey& run,
+                          const std::string& run_dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const AlgoMode mode = ModeOf(run.algo);
+  const Condition& cond = spec.conditions.at(static_cast<size_t>(run.condition));
+  const train::RunConfig train_cfg = TrainConfigOf(spec, size, run);
+  const train::RunConfig eval_cfg = EvalConfigOf(spec, size, run);
+  const std::string train_dir = (fs::path(run_dir) / "train").string();
+
+  nlohmann::json r;
+  r["experiment"] = spec.name;
+  r["id"] = run.id;
+  r["condition"] = cond.key;
+  r["condition_label"] = cond.label;
+  r["panel"] = cond.panel;
+  r["x"] = cond.x;
+  r["algo"] = run.algo;
+  r["seed"] = run.seed;
+  r["train_seed"] = train_cfg.train.seed;
+  r["eval_seed"] = kEvalSeedOffset + run.seed;
+  r["train_episodes"] = mode.kind == EvalKind::kPlanner ? 0 : train_cfg.train.episodes;
+  r["uavs"] = eval_cfg.scenario.fleet.uavs;
+  r["config_hash"] = RunConfigHash(spec, size, run);
+
+  if (mode.kind != EvalKind::kPlanner) {
+    const std::string diverged = TrainOrResume(train_cfg, train_dir);
+    if (!diverged.empty()) {
+      r["status"] = "diverged";
+      r["error"] = diverged;
+      r["episodes"] = nlohmann::json::array();
+      r["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      WriteFileAtomic(fs::path(run_dir) / "result.json", r.dump(1) + "\n");
+      return r;
+    }
+    r["learning_curve"] = ReadLearningCurve(train_dir);
+    // The training's own wall time, summed over resumed invocations.
+    const nlohmann::json run_json =
+        nlohmann::json::parse(ReadFile(fs::path(train_dir) / "run.json"), nullptr, false);
+    if (run_json.is_object() && run_json.contains("wall_s")) {
+      r["train_wall_s"] = run_json["wall_s"];
+      r["train_env_steps"] = run_json.value("env_steps", 0);
+    }
+  }
+  const auto t_eval = std::chrono::steady_clock::now();
+
+  // ---- evaluate on fresh seeded episodes ----
+  world::ValidateScenario(eval_cfg.scenario);
+  const auto world = world::World::Make(eval_cfg.scenario);
+  std::unique_ptr<world::Policy> policy = MakeEvalPolicy(mode, train_dir, train_cfg, *world);
+  world::Env env(world);
+  const double dt = world->dt_s();
+  const auto eval_seed = static_cast<uint64_t>(kEvalSeedOffset + run.seed);
+  nlohmann::json episodes = nlohmann::json::array();
+  std::vector<double> curve_sum;  // covered fraction after k steps, summed over episodes
+  std::vector<std::vector<float>> curves;
+  PathRecorder path;
+  for (int k = 0; k < size.eval_episodes; ++k) {
+    const uint64_t seed = planners::EpisodeSeed(eval_seed, k);
+    const world::EpisodeMetrics m =
+        planners::RunEpisode(env, *policy, seed, k == 0 ? &path : nullptr);
+    if (k == 0) path.SetMetrics(m);
+    nlohmann::json e;
+    e["episode"] = k;
+    e["episode_seed"] = seed;
+    for (const auto& [name, v] : EpisodeColumns(m, dt)) e[name] = v;
+    episodes.push_back(std::move(e));
+    curves.push_back(m.coverage_curve);
+  }
+  size_t longest = 0;
+  for (const auto& c : curves) longest = std::max(longest, c.size());
+  curve_sum.assign(longest, 0.0);
+  for (const auto& c : curves) {
+    for (size_t s = 0; s < longest; ++s) {
+      curve_sum[s] += c.empty() ? 0.0 : c[std::min(s, c.size() - 1)];
+    }
+  }
+  for (double& v : curve_sum) v /= static_cast<double>(std::max<size_t>(curves.size(), 1));
+
+  const auto t1 = std::chrono::steady_clock::now();
+  r["status"] = "done";
+  r["dt_s"] = dt;
+  r["episodes"] = std::move(episodes);
+  r["coverage_curve"] = curve_sum;
+  r["path"] = path.ToJson();
+  if (!r.contains("train_wall_s")) r["train_wall_s"] = 0.0;
+  r["eval_wall_s"] = std::chrono::duration<double>(t1 - t_eval).count();
+  r["wall_s"] = std::chrono::duration<double>(t1 - t0).count();
+  WriteFileAtomic(fs::path(run_dir) / "result.json", r.dump(1) + "\n");
+  return r;
+}
+
+}  // namespace sert::experiments

@@ -1,0 +1,273 @@
+// The experiment runner, resume, shards and merge (see runner.h).
+#include "sert/experiments/runner.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "sert/core/atomic_file.h"
+#include "sert/core/error.h"
+#include "sert/experiments/aggregate.h"
+#include "sert/experiments/plotting.h"
+#include "sert/experiments/report.h"
+#include "sert/experiments/run_one.h"
+
+namespace sert::experiments {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json ExperimentJson(const ExperimentSpec& spec, const Size& size, bool quick, Shard shard) {
+  json j;
+  j["name"] = spec.name;
+  j["title"] = spec.title;
+  j["paper_section"] = spec.paper_section;
+  j["size"] = quick ? "quick" : "full";
+  j["seeds"] = size.seeds;
+  j["train_episodes"] = size.train_episodes;
+  j["eval_episodes"] = size.eval_episodes;
+  j["shard"] = fmt::format("{}/{}", shard.index, shard.count);
+  j["algorithms"] = spec.algorithms;
+  j["metrics"] = spec.metrics;
+  json conds = json::array();
+  for (const Condition& c : spec.conditions) {
+    conds.push_back({{"key", c.key}, {"label", c.label}, {"panel", c.panel}, {"x", c.x}});
+  }
+  j["conditions"] = std::move(conds);
+  json axes = json::array();
+  for (const Axis& a : spec.axes)
+    axes.push_back({{"panel", a.panel}, {"name", a.name}, {"unit", a.unit}});
+  j["axes"] = std::move(axes);
+  json plots = json::array();
+  for (const Plot& p : spec.plots) {
+    plots.push_back({{"file", p.file},
+                     {"kind", p.kind},
+                     {"panel", p.panel},
+                     {"metric", p.metric},
+                     {"title", p.title}});
+  }
+  j["plots"] = std::move(plots);
+  return j;
+}
+
+// Refuses a folder that holds another experiment, size or seed count.
+void CheckSameExperiment(const fs::path& file, const json& want) {
+  if (!fs::exists(file)) return;
+  const json have = json::parse(ReadFile(file), nullptr, false);
+  if (have.is_discarded()) ThrowInput("{}: malformed experiment file", file.string());
+  for (const char* key : {"name", "size", "seeds", "train_episodes", "eval_episodes", "shard"}) {
+    if (have.value(key, json()) != want[key]) {
+      ThrowInput("{} holds {} = {}, this run has {} = {}; use another --out", file.string(), key,
+                 have.value(key, json()).dump(), key, want[key].dump());
+    }
+  }
+}
+
+// Aggregates, plots and the report of what is in out_dir/runs for `runs`.
+void Finish(const ExperimentSpec& spec, const Size& size, const std::vector<RunKey>& runs,
+            const std::string& out_dir, bool plots, ReportContext ctx, ExperimentOutcome& outcome) {
+  const std::vector<json> results = LoadResults(out_dir, runs);
+  const json summary = WriteAggregates(spec, size, results, out_dir);
+  for (const json& r : results) {
+    ctx.cpu_s += r.value("wall_s", 0.0);
+    outcome.runs_diverged += r["status"] == "done" ? 0 : 1;
+    if (r.contains("train_env_steps")) {
+      TrainingCost& c = ctx.cost[r["algo"].get<std::string>()];
+      c.env_steps += r["train_env_steps"].get<long long>();
+      c.cpu_s += r.value("train_wall_s", 0.0);
+    }
+  }
+  for (const RunKey& k : runs) {
+    const std::string& key = spec.conditions[static_cast<size_t>(k.condition)].key;
+    if (std::find(ctx.conditions_run.begin(), ctx.conditions_run.end(), key) ==
+        ctx.conditions_run.end()) {
+      ctx.conditions_run.push_back(key);
+    }
+  }
+  ctx.runs_total = static_cast<int>(runs.size());
+  ctx.runs_finished = static_cast<int>(results.size());
+  ctx.missing = UnavailableAlgorithms(spec);
+  if (plots) {
+    const fs::path out(out_dir);
+    ctx.plot_error =
+        RunPlotScript({"--experiment", ShellQuote(out_dir)}, (out / "plot.log").string());
+    if (ctx.plot_error.empty()) {
+      for (const auto& entry : fs::directory_iterator(out)) {
+        const std::string ext = entry.path().extension().string();
+        if (ext == ".png" || ext == ".svg") ctx.plots.push_back(entry.path().filename().string());
+      }
+      std::sort(ctx.plots.begin(), ctx.plots.end());
+    }
+  } else {
+    ctx.plot_error = "not asked for (--no-plots)";
+  }
+  outcome.plot_error = plots ? ctx.plot_error : "";
+  WriteFileAtomic(fs::path(out_dir) / "report.md", ReportMarkdown(spec, summary, ctx));
+}
+
+}  // namespace
+
+std::string ExperimentNameIn(const std::string& dir) {
+  const fs::path file = fs::path(dir) / "experiment.json";
+  if (!fs::exists(file)) ThrowInput("'{}' holds no experiment ({} is missing)", dir, file.string());
+  const json j = json::parse(ReadFile(file), nullptr, false);
+  if (j.is_discarded() || !j.contains("name")) {
+    ThrowInput("{}: malformed experiment file", file.string());
+  }
+  return j["name"].get<std::string>();
+}
+
+ExperimentOutcome RunExperiment(const ExperimentSpec& spec, const RunOptions& options,
+                                const std::string& out_dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (options.jobs < 1) ThrowInput("--jobs {}: expected at least 1", options.jobs);
+  ValidateSpec(spec);
+  const Size size = SizeOf(spec, options.quick, options.seeds);
+  const std::vector<RunKey> runs = SelectShard(PlanRuns(spec, size), options.shard);
+  const fs::path out(out_dir);
+  const json ej = ExperimentJson(spec, size, options.quick, options.shard);
+  CheckSameExperiment(out / "experiment.json", ej);
+  WriteFileAtomic(out / "experiment.json", ej.dump(2) + "\n");
+
+  ExperimentOutcome outcome;
+  outcome.runs_total = static_cast<int>(runs.size());
+  std::vector<const RunKey*> pending;
+  for (const RunKey& k : runs) {
+    const fs::path dir = out / "runs" / k.id;
+    if (RunFinished(dir.string())) {
+      const json r = json::parse(ReadFile(dir / "result.json"), nullptr, false);
+      if (r.is_discarded() || r.value("config_hash", "") != RunConfigHash(spec, size, k)) {
+        ThrowInput("{} was made with another config; delete the folder or use another --out",
+                   (dir / "result.json").string());
+      }
+      ++outcome.runs_skipped;
+    } else {
+      pending.push_back(&k);
+    }
+  }
+
+  // ---- the worker pool: each worker takes whole runs ----
+  std::atomic<size_t> next{0};
+  std::atomic<int> started{0};
+  std::atomic<bool> stop{false};
+  std::mutex mu;
+  std::exception_ptr error;
+  int finished = outcome.runs_skipped;
+  auto worker = [&] {
+    while (!stop) {
+      if (options.max_new_runs > 0 && started.fetch_add(1) >= options.max_new_runs) return;
+      const size_t k = next.fetch_add(1);
+      if (k >= pending.size()) return;
+      const RunKey& run = *pending[k];
+      try {
+        const json r = ExecuteRun(spec, size, run, (out / "runs" / run.id).string());
+        std::lock_guard<std::mutex> lock(mu);
+        ++finished;
+        ++outcome.runs_new;
+        if (options.on_run) {
+          std::string line = fmt::format("{} {:.1f} s", run.id, r.value("wall_s", 0.0));
+          if (r["status"] != "done") line += " (diverged)";
+          options.on_run(finished, outcome.runs_total, line);
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+        stop = true;
+      }
+    }
+  };
+  const int threads = std::max(1, std::min<int>(options.jobs, static_cast<int>(pending.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+
+  outcome.complete = finished == outcome.runs_total;
+  outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ReportContext ctx;
+  ctx.command = options.command;
+  ctx.quick = options.quick;
+  ctx.wall_s = outcome.wall_s;
+  if (options.shard.count > 1)
+    ctx.shard = fmt::format("{}/{}", options.shard.index, options.shard.count);
+  Finish(spec, size, runs, out_dir, options.plots, ctx, outcome);
+  return outcome;
+}
+
+ExperimentOutcome MergeExperiments(const ExperimentSpec& spec, const std::vector<std::string>& dirs,
+                                   const std::string& out_dir, bool plots,
+                                   const std::string& command) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (dirs.empty()) ThrowInput("experiment merge needs at least one shard folder");
+  ValidateSpec(spec);
+  json first;
+  for (const std::string& d : dirs) {
+    const fs::path file = fs::path(d) / "experiment.json";
+    if (ExperimentNameIn(d) != spec.name) {
+      ThrowInput("{} holds experiment '{}', not '{}'", file.string(), ExperimentNameIn(d),
+                 spec.name);
+    }
+    const json j = json::parse(ReadFile(file));
+    if (first.is_null()) first = j;
+    for (const char* key : {"size", "seeds", "train_episodes", "eval_episodes"}) {
+      if (j.value(key, json()) != first[key]) {
+        ThrowInput("{}: {} = {} differs from {} in {}", file.string(), key, j[key].dump(),
+                   first[key].dump(), (fs::path(dirs.front()) / "experiment.json").string());
+      }
+    }
+  }
+  const bool quick = first["size"] == "quick";
+  const Size size = SizeOf(spec, quick, first["seeds"].get<int>());
+  const std::vector<RunKey> runs = PlanRuns(spec, size);
+  const fs::path out(out_dir);
+  json ej = ExperimentJson(spec, size, quick, Shard{});
+  CheckSameExperiment(out / "experiment.json", ej);
+  // Copy every finished run (its result and its trained model, not the checkpoints).
+  for (const std::string& d : dirs) {
+    for (const RunKey& k : runs) {
+      const fs::path src = fs::path(d) / "runs" / k.id;
+      if (!RunFinished(src.string())) continue;
+      const json r = json::parse(ReadFile(src / "result.json"), nullptr, false);
+      if (r.is_discarded() || r.value("config_hash", "") != RunConfigHash(spec, size, k)) {
+        ThrowInput("{} was made with another config than this build's spec",
+                   (src / "result.json").string());
+      }
+      const fs::path dst = out / "runs" / k.id;
+      if (fs::absolute(src).lexically_normal() == fs::absolute(dst).lexically_normal()) continue;
+      for (const char* f : {"train/config.toml", "train/run.json", "train/learning_curve.csv",
+                            "train/model.safetensors"}) {
+        if (fs::exists(src / f)) {
+          fs::create_directories((dst / f).parent_path());
+          fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
+        }
+      }
+      WriteFileAtomic(dst / "result.json", ReadFile(src / "result.json"));  // last: the marker
+    }
+  }
+  WriteFileAtomic(out / "experiment.json", ej.dump(2) + "\n");
+  ExperimentOutcome outcome;
+  outcome.runs_total = static_cast<int>(runs.size());
+  int finished = 0;
+  for (const RunKey& k : runs) finished += RunFinished((out / "runs" / k.id).string()) ? 1 : 0;
+  outcome.runs_skipped = finished;
+  outcome.complete = finished == outcome.runs_total;
+  outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ReportContext ctx;
+  ctx.command = command;
+  ctx.quick = quick;
+  ctx.wall_s = outcome.wall_s;
+  Finish(spec, size, runs, out_dir, plots, ctx, outcome);
+  return outcome;
+}
+
+}  // namespace sert::experiments

@@ -1,0 +1,239 @@
+// The experiment runner on a tiny spec: every file written with finite numbers, results
+// independent of the worker count, resume after a kill (finished runs are kept, a run killed
+// mid-training continues from its checkpoint) with results identical to an uninterrupted
+// experiment, shards merged into exactly the unsharded result, and the folder checks.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "experiments_test_util.h"
+#include "sert/core/atomic_file.h"
+#include "sert/core/error.h"
+#include "sert/experiments/path_record.h"
+#include "sert/experiments/run_plan.h"
+#include "sert/experiments/runner.h"
+#include "sert/planners/planner.h"
+#include "sert/train/trainer.h"
+#include "sert/world/world.h"
+
+namespace sert::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::TempDir;
+
+RunOptions Quiet(int jobs = 2) {
+  RunOptions o;
+  o.jobs = jobs;
+  o.plots = false;
+  o.command = "test";
+  return o;
+}
+
+std::string Read(const std::string& dir, const char* file) {
+  return ReadFile(fs::path(dir) / file);
+}
+
+TEST(Runner, WritesEveryFileWithFiniteNumbers) {
+  TempDir tmp;
+  const ExperimentSpec spec = testing::TinySpec();
+  const std::string out = tmp.Sub("out");
+  const ExperimentOutcome o = RunExperiment(spec, Quiet(), out);
+  EXPECT_TRUE(o.complete);
+  EXPECT_EQ(o.runs_total, 12);
+  EXPECT_EQ(o.runs_new, 12);
+  for (const char* f : {"experiment.json", "results.csv", "summary.json", "report.md",
+                        "learning_curves.csv", "coverage_curves.csv"}) {
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  }
+  // One row per run × evaluation episode.
+  EXPECT_EQ(testing::ExpectFiniteCsv(Read(out, "results.csv"), 8), 12 * 2);
+  testing::ExpectFiniteCsv(Read(out, "learning_curves.csv"), 2);
+  testing::ExpectFiniteCsv(Read(out, "coverage_curves.csv"), 2);
+  const auto summary = nlohmann::json::parse(Read(out, "summary.json"));
+  // 2 conditions × (3 algorithms + the lower bound).
+  ASSERT_EQ(summary["cells"].size(), 8u);
+  for (const auto& cell : summary["cells"]) {
+    for (const auto& [name, m] : cell["metrics"].items()) {
+      for (const char* k : {"mean", "std", "ci95"}) {
+        EXPECT_TRUE(m[k].is_number() && std::isfinite(m[k].get<double>()))
+            << cell["algo"] << " " << name << " " << k;
+      }
+      EXPECT_EQ(m["n"], 2);
+    }
+  }
+  // The greedy planner covers the open 4 × 4 grid; the lower bound is below it.
+  for (const auto& cell : summary["cells"]) {
+    if (cell["algo"] == "greedy" && cell["condition"] == "obstacles0") {
+      EXPECT_EQ(cell["metrics"]["success"]["mean"], 1.0);
+    }
+  }
+  const std::string report = Read(out, "report.md");
+  EXPECT_THAT(report, HasSubstr("| 0 obstacles | greedy |"));
+  EXPECT_THAT(report, HasSubstr("lower-bound"));
+  EXPECT_THAT(report, HasSubstr("```sh\ntest\n```"));
+  // The seed-0 runs leave a path picture's data.
+  EXPECT_TRUE(fs::exists(fs::path(out) / "paths" / "obstacles2__madqn__s0.json"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "paths" / "obstacles2__madqn__s1.json"));
+  // Each learned run's training folder is an ordinary run directory.
+  EXPECT_TRUE(fs::exists(fs::path(out) / "runs" / "obstacles0__sert-dqn__s1" / "train" /
+                         "model.safetensors"));
+}
+
+TEST(Runner, ResultsDoNotDependOnTheWorkerCount) {
+  TempDir tmp;
+  const ExperimentSpec spec = testing::TinySpec();
+  RunExperiment(spec, Quiet(1), tmp.Sub("one"));
+  RunExperiment(spec, Quiet(2), tmp.Sub("two"));
+  EXPECT_EQ(Read(tmp.Sub("one"), "results.csv"), Read(tmp.Sub("two"), "results.csv"));
+  EXPECT_EQ(Read(tmp.Sub("one"), "summary.json"), Read(tmp.Sub("two"), "summary.json"));
+}
+
+TEST(Runner, ResumesAKilledExperimentLosingOnlyTheRunsInProgress) {
+  TempDir tmp;
+  const ExperimentSpec spec = testing::TinySpec();
+  const std::string whole = tmp.Sub("whole");
+  RunExperiment(spec, Quiet(), whole);
+
+  const std::string out = tmp.Sub("killed");
+  RunOptions first = Quiet(1);
+  first.max_new_runs = 4;  // "killed" after four runs
+  const ExperimentOutcome a = RunExperiment(spec, first, out);
+  EXPECT_EQ(a.runs_new, 4);
+  EXPECT_FALSE(a.complete);
+  // A fifth run was killed in mid-training: its folder holds a checkpoint, no result.
+  const Size size = SizeOf(spec, false, 0);
+  RunKey fifth;
+  for (size_t k = 4; k < PlanRuns(spec, size).size(); ++k) {
+    fifth = PlanRuns(spec, size)[k];
+    if (fifth.algo == "madqn") break;
+  }
+  ASSERT_EQ(fifth.algo, "madqn");
+  const fs::path fifth_dir = fs::path(out) / "runs" / fifth.id;
+  train::Train(TrainConfigOf(spec, size, fifth), "", (fifth_dir / "train").string(),
+               {.progress = false, .stop_after = 2});
+  ASSERT_TRUE(fs::exists(fifth_dir / "train" / "checkpoint" / "loop.json"));
+  const auto finished_before =
+      fs::last_write_time(fs::path(out) / "runs" / PlanRuns(spec, size)[0].id / "result.json");
+
+  const ExperimentOutcome b = RunExperiment(spec, Quiet(), out);
+  EXPECT_EQ(b.runs_skipped, 4);
+  EXPECT_EQ(b.runs_new, 8);
+  EXPECT_TRUE(b.complete);
+  EXPECT_EQ(
+      fs::last_write_time(fs::path(out) / "runs" / PlanRuns(spec, size)[0].id / "result.json"),
+      finished_before);
+  EXPECT_EQ(Read(out, "results.csv"), Read(whole, "results.csv"));
+  EXPECT_EQ(Read(out, "summary.json"), Read(whole, "summary.json"));
+  EXPECT_EQ(Read(out, "learning_curves.csv"), Read(whole, "learning_curves.csv"));
+}
+
+TEST(Runner, ShardsMergeIntoTheUnshardedResult) {
+  TempDir tmp;
+  const ExperimentSpec spec = testing::TinySpec();
+  RunExperiment(spec, Quiet(), tmp.Sub("whole"));
+  std::vector<std::string> shards;
+  for (int i = 0; i < 3; ++i) {
+    RunOptions o = Quiet(1);
+    o.shard = Shard{i, 3};
+    shards.push_back(tmp.Sub("shard" + std::to_string(i)));
+    const ExperimentOutcome s = RunExperiment(spec, o, shards.back());
+    EXPECT_EQ(s.runs_total, 4);
+    EXPECT_TRUE(s.complete);
+  }
+  const ExperimentOutcome m = MergeExperiments(spec, shards, tmp.Sub("merged"), false, "merge");
+  EXPECT_TRUE(m.complete);
+  EXPECT_EQ(m.runs_total, 12);
+  for (const char* f :
+       {"results.csv", "summary.json", "learning_curves.csv", "coverage_curves.csv"}) {
+    EXPECT_EQ(Read(tmp.Sub("merged"), f), Read(tmp.Sub("whole"), f)) << f;
+  }
+  // The merged runs keep their models (sert render --run works on them), not checkpoints.
+  const fs::path run = fs::path(tmp.Sub("merged")) / "runs" / "obstacles0__sert-dqn__s0" / "train";
+  EXPECT_TRUE(fs::exists(run / "model.safetensors"));
+  EXPECT_FALSE(fs::exists(run / "checkpoint"));
+  // A missing shard leaves an incomplete, but consistent, merge.
+  const ExperimentOutcome part =
+      MergeExperiments(spec, {shards[0], shards[2]}, tmp.Sub("part"), false, "merge");
+  EXPECT_FALSE(part.complete);
+  EXPECT_EQ(part.runs_skipped, 8);
+}
+
+TEST(Runner, RefusesAFolderOfAnotherExperimentOrSize) {
+  TempDir tmp;
+  ExperimentSpec spec = testing::TinySpec();
+  RunOptions o = Quiet();
+  o.max_new_runs = 1;
+  RunExperiment(spec, o, tmp.Sub("out"));
+  RunOptions more_seeds = o;
+  more_seeds.seeds = 3;
+  try {
+    RunExperiment(spec, more_seeds, tmp.Sub("out"));
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("seeds"));
+  }
+  // The same name with another config: the finished run's hash does not match.
+  spec.overrides.push_back("fleet.sense_radius=2");
+  EXPECT_THROW(RunExperiment(spec, o, tmp.Sub("out")), InputError);
+  ExperimentSpec other = testing::TinySpec();
+  other.name = "other";
+  EXPECT_THROW(MergeExperiments(other, {tmp.Sub("out")}, tmp.Sub("m"), false, "x"), InputError);
+  EXPECT_THROW(ExperimentNameIn(tmp.Sub("nothing")), InputError);
+}
+
+TEST(Runner, UnknownAlgorithmInASpecIsAnInputError) {
+  TempDir tmp;
+  ExperimentSpec spec = testing::TinySpec();
+  spec.algorithms.push_back("alphazero");
+  EXPECT_THROW(RunExperiment(spec, Quiet(), tmp.Sub("out")), InputError);
+}
+
+TEST(PathRecorder, RecordsStartsMovesCommLossAndFailures) {
+  world::ScenarioConfig cfg;
+  cfg.area.width_m = 1000;
+  cfg.area.height_m = 1000;
+  cfg.map.obstacles = 2;
+  cfg.fleet.uavs = 3;
+  cfg.faults.comm_loss = {{1, 2, 4}};
+  cfg.faults.failure = {{2, -1, 3}};
+  const auto w = world::World::Make(cfg);
+  world::Env env(w);
+  auto greedy = planners::MakePlanner("greedy", *w);
+  PathRecorder rec;
+  const auto m = planners::RunEpisode(env, *greedy, 11, &rec);
+  rec.SetMetrics(m);
+  const nlohmann::json j = rec.ToJson();
+  EXPECT_EQ(j["rows"], 5);
+  EXPECT_EQ(j["obstacles"].size(), 2u);
+  ASSERT_EQ(j["uavs"].size(), 3u);
+  // UAV 1 flies every step; its link is down at steps 2 and 3 (connected[k]: the link when
+  // it left cells[k], i.e. at step k).
+  const auto& u1 = j["uavs"][1];
+  EXPECT_EQ(u1["cells"].size(), static_cast<size_t>(m.steps) + 1);
+  EXPECT_EQ(u1["connected"][0], 1);
+  EXPECT_EQ(u1["connected"][1], 1);
+  EXPECT_EQ(u1["connected"][2], 0);
+  EXPECT_EQ(u1["connected"][3], 0);
+  EXPECT_EQ(u1["connected"][4], 1);
+  EXPECT_EQ(u1["failed_step"], -1);
+  // UAV 2 fails after covering three cells: it made three moves at least, then stops.
+  const auto& u2 = j["uavs"][2];
+  EXPECT_GE(u2["failed_step"].get<int>(), 2);
+  EXPECT_EQ(u2["cells"].size(), u2["failed_step"].get<size_t>() + 2);
+  EXPECT_EQ(j["metrics"]["uavs_failed"], 1.0);
+  // Consecutive cells are neighbours or the same cell (a blocked move).
+  for (const auto& u : j["uavs"]) {
+    for (size_t k = 1; k < u["cells"].size(); ++k) {
+      const int d = std::abs(u["cells"][k][0].get<int>() - u["cells"][k - 1][0].get<int>()) +
+                    std::abs(u["cells"][k][1].get<int>() - u["cells"][k - 1][1].get<int>());
+      EXPECT_LE(d, 1);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sert::experiments
