@@ -1,0 +1,105 @@
+// Speed of one full training environment step (issue 3; paper Algorithm 1): every UAV acts
+// ε-greedily on its network, the environment steps, the replay store commits, and the
+// learner takes one training step with all its updates (similarity sampling with TD errors,
+// target values, the primaries, the intermediate network, the soft target update). The time
+// per iteration is the time per environment step, wall clock, so that the 2-thread rows show
+// what the phase-parallel updates buy; the `paper` rows use the defaults of DESIGN.md §4,
+// the `tuned` rows the learner preset that `make demo` and the convergence test train with.
+//
+//   BM_TrainEnvStep/<preset>/<learner preset>/threads:T
+//     paper-small (5×5, 2 UAVs) and paper-large (15×15, 5 UAVs)
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <string>
+
+#include "sert/agents/learner.h"
+#include "sert/agents/learner_presets.h"
+#include "sert/core/config.h"
+#include "sert/core/malloc_tuning.h"
+#include "sert/replay/transition_store.h"
+#include "sert/train/run_config.h"
+#include "sert/world/env.h"
+#include "sert/world/presets.h"
+#include "sert/world/world.h"
+
+namespace sert {
+namespace {
+
+train::RunConfig Config(const char* preset, const char* learner_preset) {
+  toml::table t = config::ParseToml(world::FindPreset(preset), preset);
+  agents::ApplyLearnerPreset(t, learner_preset);
+  train::RunConfig cfg = config::Read<train::RunConfig>(t, preset);
+  cfg.replay.capacity = 200'000;
+  return cfg;
+}
+
+void TrainEnvStep(benchmark::State& state, const char* preset, const char* learner_preset) {
+  const int threads = static_cast<int>(state.range(0));
+  const train::RunConfig cfg = Config(preset, learner_preset);
+  auto world = world::World::Make(cfg.scenario);
+  world::Env env(world);
+  auto learner = agents::MakeLearner(cfg.learner, cfg.replay, *world, 1, threads);
+  replay::TransitionStore store(world->rows(), world->cols(), world->num_uavs(),
+                                cfg.replay.capacity, learner->obs_kind(), learner->obs_frame());
+  Rng rng(2);
+  uint64_t episode = 0;
+  auto env_step = [&](double epsilon, bool train) {
+    if (env.done()) env.Reset(100 + episode++);
+    for (int i = 0; i < env.num_uavs(); ++i) {
+      if (!env.alive(i)) continue;
+      store.Stage(env, i);
+      env.Choose(i, learner->Act(env, i, epsilon, rng));
+    }
+    env.Step();
+    store.Commit(env);
+    if (train) learner->TrainStep(store, env);
+  };
+  env.Reset(99);
+  // A replay of a few thousand random steps, and a warm-up of training steps, so that
+  // buffers are sized and pages touched before timing.
+  for (int s = 0; s < 5000; ++s) env_step(1.0, false);
+  for (int s = 0; s < 50; ++s) env_step(0.1, true);
+  for (auto _ : state) env_step(0.1, true);
+  state.counters["uavs"] = world->num_uavs();
+}
+
+void BM_TrainEnvStep(benchmark::State& state, const char* preset, const char* learner_preset) {
+  TrainEnvStep(state, preset, learner_preset);
+}
+
+BENCHMARK_CAPTURE(BM_TrainEnvStep, paper_small / paper, "paper-small", "paper")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, paper_small / tuned, "paper-small", "tuned")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, paper_large / paper, "paper-large", "paper")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, paper_large / tuned, "paper-large", "tuned")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace sert
+
+int main(int argc, char** argv) {
+  sert::SetMallocTunables();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
