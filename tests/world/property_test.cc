@@ -67,10 +67,14 @@ std::string CheckState(const Env& env) {
       const uint8_t c = env.cdm(i)[k];
       const uint8_t s = env.self_cdm(i)[k];
       if (c > kObs || s > kObs) return "bad CDM cell value";
-      if (c == kCov && !env.Covered(p)) return fmt::format("CDM {} claims cell {} covered", i, k);
+      const bool predicted = env.FromPrediction(i, k);
+      if (predicted && c != kCov) return fmt::format("CDM {}: predicted cell {} not covered", i, k);
+      if (c == kCov && !env.Covered(p) && !predicted) {
+        return fmt::format("CDM {} claims cell {} covered", i, k);
+      }
       if (c == kObs && !truth.BlockedAt(k)) return fmt::format("CDM {} invents obstacle {}", i, k);
       if (s > c) return fmt::format("self CDM {} knows more than CDM at {}", i, k);
-      if (env.alive(i) && env.connected(i) && c != u) {
+      if (env.alive(i) && env.connected(i) && c != env.ugv_broadcast_cdm()[k]) {
         return fmt::format("connected UAV {} differs from the UGV at {}", i, k);
       }
     }
@@ -156,8 +160,10 @@ std::string CheckEnd(const Env& env, const std::vector<int>& acted,
 }
 
 // One episode of uniformly random legal moves (UAVs choose in index order). Checks every
-// invariant every `check_every` steps when `check`.
-Outcome Play(Env& env, uint64_t seed, bool check, int check_every = 1) {
+// invariant every `check_every` steps when `check`. With `shadow` the UGV also predicts a
+// random neighbouring cell for most UAVs it cannot hear (the prediction layer of SERT-DQN+),
+// and UAVs at the UGV sometimes leave the mission (Env::Retire).
+Outcome Play(Env& env, uint64_t seed, bool check, int check_every = 1, bool shadow = false) {
   env.Reset(seed);
   Rng rng(DeriveSeed(seed, 99));
   Outcome out;
@@ -173,6 +179,11 @@ Outcome Play(Env& env, uint64_t seed, bool check, int check_every = 1) {
     }
   }
   while (!env.done()) {
+    // Between two steps, as the fault runner does it.
+    for (int i = 0; shadow && i < n && !env.done(); ++i) {
+      if (env.alive(i) && env.AtUgv(env.pos(i)) && rng.Bernoulli(0.2)) env.Retire(i);
+    }
+    if (env.done()) break;
     for (int i = 0; i < n; ++i) {
       if (!env.alive(i)) continue;
       if (check) {
@@ -182,6 +193,13 @@ Outcome Play(Env& env, uint64_t seed, bool check, int check_every = 1) {
       const Move m = RandomLegal(env, i, rng);
       env.Choose(i, m);
       ++acted[static_cast<size_t>(i)];
+    }
+    for (int j = 0; shadow && j < n; ++j) {
+      if (!env.alive(j) || env.UgvHears(j) || !rng.Bernoulli(0.7)) continue;
+      const Pos from = env.UgvBelievedPos(j);
+      if (!from.Valid()) continue;  // never heard: nothing to predict from
+      const Pos to = Apply(from, kAllMoves[rng.UniformInt(kNumMoves)]);
+      env.Predict(j, env.truth().InBounds(to) ? to : from);
     }
     const float joint = env.Step();
     for (int i = 0; i < n; ++i) {
@@ -223,14 +241,14 @@ struct Summary {
 
 // Runs `seeds` episodes with invariant checks, then replays a few for determinism.
 Summary RunHarness(const ScenarioConfig& cfg, int seeds, int check_every = 1,
-                   bool expect_distinct = true) {
+                   bool expect_distinct = true, bool shadow = false) {
   auto world = World::Make(cfg);
   Env env(world);
   Summary sum;
   std::set<uint64_t> hashes;
   std::vector<Outcome> first;
   for (int s = 0; s < seeds; ++s) {
-    const Outcome o = Play(env, static_cast<uint64_t>(s), true, check_every);
+    const Outcome o = Play(env, static_cast<uint64_t>(s), true, check_every, shadow);
     if (::testing::Test::HasFailure()) return sum;
     hashes.insert(o.hash);
     const EpisodeMetrics& m = env.metrics();
@@ -249,7 +267,7 @@ Summary RunHarness(const ScenarioConfig& cfg, int seeds, int check_every = 1,
   // Same seed, same trajectory and metrics: on a fresh Env, in another order.
   Env fresh(world);
   for (int s = static_cast<int>(first.size()) - 1; s >= 0; --s) {
-    const Outcome again = Play(fresh, static_cast<uint64_t>(s), false);
+    const Outcome again = Play(fresh, static_cast<uint64_t>(s), false, 1, shadow);
     const Outcome& o = first[static_cast<size_t>(s)];
     EXPECT_EQ(again.hash, o.hash) << "seed " << s;
     EXPECT_EQ(again.scalars, o.scalars) << "seed " << s;
@@ -257,7 +275,7 @@ Summary RunHarness(const ScenarioConfig& cfg, int seeds, int check_every = 1,
   }
   // A copy of the World gives the same episodes.
   Env rebuilt(World::Make(cfg));
-  EXPECT_EQ(Play(rebuilt, 3, false).hash, first.at(3).hash);
+  EXPECT_EQ(Play(rebuilt, 3, false, 1, shadow).hash, first.at(3).hash);
   return sum;
 }
 
@@ -313,6 +331,20 @@ TEST(Property, LargeMapFewSeeds) {
   cfg.fleet.uavs = 3;
   cfg.faults.random_failure_rate = 0.002;
   RunHarness(cfg, 6, 30);
+}
+
+TEST(Property, ShadowPredictionsAndReturnsUnderCommLoss) {
+  // The prediction layer under random comm loss, peers and failures: predicted cells only
+  // ever sit in the CDMs of UAVs the UGV reached, never in the UGV's own map, and connected
+  // UAVs hold exactly what the UGV broadcast.
+  ScenarioConfig cfg = PresetConfig("paper-small");
+  cfg.fleet.uavs = 3;
+  cfg.comms.peer_range_m = 300;
+  cfg.faults.random_comm_loss_rate = 0.1;
+  cfg.faults.random_comm_loss_max_steps = 10;
+  cfg.faults.random_failure_rate = 0.003;
+  const Summary s = RunHarness(cfg, 300, 1, true, /*shadow=*/true);
+  EXPECT_GT(s.disconnected_steps, 100);
 }
 
 TEST(Property, FixedStartsWithFailuresEveryStepOfTheWay) {

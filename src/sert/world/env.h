@@ -144,8 +144,8 @@ class Env {
   // ---- leaving the mission (fault/: a UAV lost too long flies back to the UGV) ----
   // UAV `uav`, standing on the UGV's cell, hands its CDM over to the UGV and leaves the
   // mission: it no longer acts and leaves every view, like a failed UAV, but is not counted
-  // as failed. Ends the episode when no UAV is left. Throws InputError when it is not alive or
-  // not AtUgv.
+  // as failed. Called between steps; it ends the episode when no UAV is left (the step
+  // before keeps its rewards). Throws InputError when it is not alive or not AtUgv.
   void Retire(int uav);
   bool retired(int uav) const { return retired_[static_cast<size_t>(uav)] != 0; }
   // Whether a UAV at `p` is at the UGV: on its cell, or next to it when that cell is blocked.
