@@ -3,9 +3,11 @@
 // own colour with its start (circle) and end (square), comm-loss stretches dashed and a
 // failure marked with a cross. The episode is episode --episode (default 0) of
 // `sert eval --run RUN_DIR --seed S`, on the run's own scenario with any --set overrides
-// (e.g. a fault schedule). The recorded path is kept beside the picture as FILE.json.
+// (e.g. a fault schedule); `--algo sert-dqn+` flies a SERT-DQN run fault-tolerantly. The
+// recorded path is kept beside the picture as FILE.json.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -20,6 +22,7 @@
 #include "sert/experiments/path_record.h"
 #include "sert/experiments/plotting.h"
 #include "sert/planners/rollout.h"
+#include "sert/train/policy_bank_run.h"
 #include "sert/train/trainer.h"
 
 namespace sert::cli {
@@ -43,9 +46,15 @@ void Render(const RenderArgs& args) {
   if (ext != ".png" && ext != ".svg") {
     ThrowInput("--out {}: expected a .png or .svg file", args.out_file);
   }
-  const train::RunConfig run_cfg = train::ReadRunConfig(args.run_dir);
+  // A bank run's scenario is its largest member's (as sert eval).
+  std::string member = args.run_dir;
+  if (train::IsBankRun(member)) {
+    const auto sizes = train::BankFleetSizes(member);
+    member = train::BankMemberDir(member, *std::max_element(sizes.begin(), sizes.end()));
+  }
+  const train::RunConfig run_cfg = train::ReadRunConfig(member);
   ConfigSource src;
-  src.source = (fs::path(args.run_dir) / "config.toml").string();
+  src.source = (fs::path(member) / "config.toml").string();
   src.table = config::ParseTomlFile(src.source);
   src.name = fs::path(args.run_dir).filename().string();
   for (const std::string& o : args.overrides) config::ApplyOverride(src.table, o);
@@ -53,11 +62,11 @@ void Render(const RenderArgs& args) {
 
   const std::string algo = args.algo.empty() ? run_cfg.learner.algo : args.algo;
   experiments::AlgoMode mode = experiments::ModeOf(algo);
-  auto policy = experiments::MakeEvalPolicy(mode, args.run_dir, run_cfg, *sc.world);
+  experiments::Evaluator evaluator(mode, args.run_dir, sc.config, *sc.world);
   world::Env env(sc.world);
   experiments::PathRecorder path;
   const uint64_t seed = planners::EpisodeSeed(args.seed, args.episode);
-  const world::EpisodeMetrics m = planners::RunEpisode(env, *policy, seed, &path);
+  const world::EpisodeMetrics m = evaluator.Run(env, seed, &path).metrics;
   path.SetMetrics(m);
   nlohmann::json j = path.ToJson();
   j["algo"] = algo;

@@ -11,10 +11,13 @@
 #include "experiments_test_util.h"
 #include "sert/core/atomic_file.h"
 #include "sert/core/error.h"
+#include "sert/experiments/aggregate.h"
+#include "sert/experiments/algorithms.h"
 #include "sert/experiments/path_record.h"
 #include "sert/experiments/run_plan.h"
 #include "sert/experiments/runner.h"
 #include "sert/planners/planner.h"
+#include "sert/train/evaluate.h"
 #include "sert/train/trainer.h"
 #include "sert/world/world.h"
 
@@ -190,6 +193,62 @@ TEST(Runner, UnknownAlgorithmInASpecIsAnInputError) {
   ExperimentSpec spec = testing::TinySpec();
   spec.algorithms.push_back("alphazero");
   EXPECT_THROW(RunExperiment(spec, Quiet(), tmp.Sub("out")), InputError);
+}
+
+TEST(Evaluator, LearnedRunsWithoutFaultsFlyExactlyTheGreedyLearnedPolicy) {
+  // The experiments evaluate every learned run through the fault runner (kStale); without a
+  // fault schedule that must be the plain greedy policy of sert eval, episode for episode.
+  TempDir tmp;
+  ExperimentSpec spec = testing::TinySpec();
+  spec.algorithms = {"madqn", "sert-dqn"};
+  const Size size = SizeOf(spec, false, 1);
+  for (const RunKey& k : PlanRuns(spec, size)) {
+    SCOPED_TRACE(k.id);
+    const train::RunConfig cfg = TrainConfigOf(spec, size, k);
+    const std::string dir = tmp.Sub(k.id);
+    train::Train(cfg, "", dir, {.progress = false});
+    const auto w = world::World::Make(cfg.scenario);
+    Evaluator eval(ModeOf(k.algo), dir, cfg.scenario, *w);
+    train::LearnedPolicy plain(train::LoadTrainedLearner(dir, cfg, *w), k.algo);
+    world::Env a(w), b(w);
+    for (int e = 0; e < 3; ++e) {
+      const uint64_t seed = planners::EpisodeSeed(5, e);
+      const auto x = eval.Run(a, seed, nullptr).metrics;
+      const auto y = planners::RunEpisode(b, plain, seed);
+      EXPECT_EQ(world::ScalarMetrics(x), world::ScalarMetrics(y)) << "episode " << e;
+    }
+  }
+}
+
+TEST(Runner, FaultExperimentsTrainAPolicyBankAndFlySertDqnPlus) {
+  TempDir tmp;
+  ExperimentSpec spec = testing::TinySpec();
+  spec.conditions.resize(1);
+  spec.conditions[0].overrides.push_back("fleet.uavs=3");
+  spec.conditions[0].eval_overrides = {
+      "faults.failure=[{uav = 2, after_cells = 2}]",
+      "faults.comm_loss=[{uav = 1, start_step = 1, end_step = 4}]"};
+  spec.bank_fleet_sizes = {2, 3};
+  spec.algorithms = {"sert-dqn+", "sert-dqn", "greedy"};
+  spec.metrics.push_back("uavs_failed");
+  RunOptions o = Quiet();
+  o.seeds = 1;
+  const ExperimentOutcome out = RunExperiment(spec, o, tmp.Sub("out"));
+  EXPECT_TRUE(out.complete);
+  EXPECT_EQ(out.runs_diverged, 0);
+  const fs::path train = fs::path(tmp.Sub("out")) / "runs" / "obstacles0__sert-dqn+__s0" / "train";
+  EXPECT_TRUE(fs::exists(train / "bank.json"));
+  EXPECT_TRUE(fs::exists(train / "fleet-2" / "model.safetensors"));
+  EXPECT_TRUE(fs::exists(train / "fleet-3" / "model.safetensors"));
+  const std::string csv = Read(tmp.Sub("out"), "results.csv");
+  EXPECT_THAT(csv, HasSubstr("predicted_cells"));
+  EXPECT_THAT(csv, HasSubstr(",sert-dqn+,"));
+  const auto summary = nlohmann::json::parse(Read(tmp.Sub("out"), "summary.json"));
+  for (const auto& cell : summary["cells"]) {
+    if (cell["algo"] == kLowerBound) continue;
+    EXPECT_EQ(cell["metrics"]["uavs_failed"]["mean"], 1.0) << cell["algo"];
+  }
+  EXPECT_THAT(Read(tmp.Sub("out"), "report.md"), ::testing::Not(HasSubstr("**Missing")));
 }
 
 TEST(PathRecorder, RecordsStartsMovesCommLossAndFailures) {

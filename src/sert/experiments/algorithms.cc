@@ -3,7 +3,10 @@
 
 #include "sert/core/error.h"
 #include "sert/planners/planner.h"
+#include "sert/fault/fault_tolerant_policy.h"
 #include "sert/train/evaluate.h"
+#include "sert/train/policy_bank_run.h"
+#include "sert/train/trainer.h"
 
 namespace sert::experiments {
 
@@ -32,9 +35,6 @@ AlgoMode ModeOf(const std::string& name) {
   if (name == "sert-dqn+") {
     learned("sert-dqn", "similarity");
     m.kind = EvalKind::kFaultTolerant;
-    // The SERT-DQN+ execution layer (src/sert/fault, DESIGN.md §5) is not in this build.
-    m.available = false;
-    m.missing = "the SERT-DQN+ fault layer (src/sert/fault) is not built yet";
     return m;
   }
   if (name == "greedy") {
@@ -52,19 +52,38 @@ std::vector<std::string> TrainOverrides(const AlgoMode& mode) {
   return {"learner.algo=\"" + mode.learner_algo + "\"", "replay.sampler=\"" + mode.sampler + "\""};
 }
 
-std::unique_ptr<world::Policy> MakeEvalPolicy(const AlgoMode& mode, const std::string& run_dir,
-                                              const train::RunConfig& run_cfg,
-                                              const world::World& world) {
+Evaluator::Evaluator(const AlgoMode& mode, const std::string& run_dir,
+                     const world::ScenarioConfig& scenario, const world::World& world) {
   if (!mode.available) ThrowInput("algorithm '{}' cannot run: {}", mode.name, mode.missing);
-  switch (mode.kind) {
-    case EvalKind::kPlanner:
-      return planners::MakePlanner(mode.planner, world);
-    case EvalKind::kLearned:
-    case EvalKind::kFaultTolerant:
-      break;
+  if (mode.kind == EvalKind::kPlanner) {
+    policy_ = planners::MakePlanner(mode.planner, world);
+    return;
   }
-  auto learner = train::LoadTrainedLearner(run_dir, run_cfg, world);
-  return std::make_unique<train::LearnedPolicy>(learner, mode.name);
+  const int fleet = world.num_uavs();
+  const std::string member = TrainedRunFor(run_dir, fleet);
+  const train::RunConfig run_cfg = train::ReadRunConfig(member);
+  if (run_cfg.learner.algo != mode.learner_algo) {
+    ThrowInput("run '{}' trained learner.algo = \"{}\"; algorithm '{}' needs \"{}\"", member,
+               run_cfg.learner.algo, mode.name, mode.learner_algo);
+  }
+  const bool plus = mode.kind == EvalKind::kFaultTolerant;
+  auto policy = std::make_unique<fault::FaultTolerantPolicy>(
+      train::LoadTrainedLearner(member, run_cfg, world),
+      train::LoadPolicyBank(run_dir, scenario, "", fleet),
+      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, mode.name);
+  if (plus) hook_ = policy.get();
+  policy_ = std::move(policy);
+}
+
+Evaluator::~Evaluator() = default;
+
+Evaluator::Episode Evaluator::Run(world::Env& env, uint64_t seed, planners::TraceSink* trace) {
+  fault::FaultEpisode e = fault::RunFaultEpisode(env, *policy_, hook_, seed, trace);
+  return Episode{std::move(e.metrics), fault::FaultScalars(e.faults)};
+}
+
+std::string Evaluator::TrainedRunFor(const std::string& run_dir, int fleet) {
+  return train::RunForFleet(run_dir, fleet);
 }
 
 }  // namespace sert::experiments

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "sert/fault/fault_runner.h"
+#include "sert/planners/rollout.h"
 #include "sert/train/run_config.h"
 #include "sert/world/policy.h"
 #include "sert/world/world.h"
@@ -45,10 +47,37 @@ const std::vector<std::string>& AlgorithmNames();
 // The training overrides of a learned mode (learner.algo, replay.sampler).
 std::vector<std::string> TrainOverrides(const AlgoMode& mode);
 
-// The evaluation policy of `mode` for `world`: for learned kinds, the model of the trained
-// run in `run_dir` (whose config is `run_cfg`); for planners, the planner.
-std::unique_ptr<world::Policy> MakeEvalPolicy(const AlgoMode& mode, const std::string& run_dir,
-                                              const train::RunConfig& run_cfg,
-                                              const world::World& world);
+// The evaluation of one run (paper §5; DESIGN.md §5): the policy of `mode` and the episode
+// runner it needs. Every episode goes through the fault runner (fault/fault_runner.h), so
+// every row has the fault columns and the scenario's fault schedule acts the same on all:
+//   planner        the planner, no UGV hook;
+//   learned        the run's networks under fault::ExecutionMode::kStale (each UAV greedy on
+//                  its own, possibly stale, view; the UGV predicts nothing);
+//   fault-tolerant the SERT-DQN+ execution (kPlus) with the UGV's shadow as the hook.
+// A learned run that is a policy bank (train/policy_bank_run.h) flies its member for the
+// scenario's fleet, and survivors of failures switch to the member for their number.
+class Evaluator {
+ public:
+  Evaluator(const AlgoMode& mode, const std::string& run_dir, const world::ScenarioConfig& scenario,
+            const world::World& world);
+  ~Evaluator();
+  Evaluator(const Evaluator&) = delete;
+  Evaluator& operator=(const Evaluator&) = delete;
+
+  // One episode with env.Reset(seed): the metrics with the lower bound, and the fault
+  // columns (fault::FaultScalars) after them.
+  struct Episode {
+    world::EpisodeMetrics metrics;
+    std::vector<std::pair<std::string, double>> fault_columns;
+  };
+  Episode Run(world::Env& env, uint64_t seed, planners::TraceSink* trace);
+
+  // The learning curve's run: RUN_DIR, or a bank's member for the scenario's fleet.
+  static std::string TrainedRunFor(const std::string& run_dir, int fleet);
+
+ private:
+  std::unique_ptr<world::Policy> policy_;
+  fault::UgvHook* hook_ = nullptr;
+};
 
 }  // namespace sert::experiments

@@ -15,6 +15,7 @@
 #include "sert/experiments/algorithms.h"
 #include "sert/experiments/path_record.h"
 #include "sert/planners/rollout.h"
+#include "sert/train/policy_bank_run.h"
 #include "sert/train/trainer.h"
 #include "sert/world/env.h"
 
@@ -26,9 +27,8 @@ namespace {
 
 constexpr double kCoverageProbeS = 100.0;  // paper Fig. 13: coverage rate after 100 s
 
-// Trains the run into `train_dir`, resuming a checkpoint left by a killed invocation.
-// Returns "" on success, else the divergence message.
-std::string TrainOrResume(const train::RunConfig& cfg, const std::string& train_dir) {
+// Trains one run directory, resuming a checkpoint left by a killed invocation.
+void TrainOneOrResume(const train::RunConfig& cfg, const std::string& train_dir) {
   const fs::path dir(train_dir);
   const train::TrainOptions quiet{.progress = false};
   if (fs::exists(dir / "config.toml") &&
@@ -38,20 +38,57 @@ std::string TrainOrResume(const train::RunConfig& cfg, const std::string& train_
         "changed?); use a fresh --out",
         train_dir);
   }
+  if (fs::exists(dir / "model.safetensors")) return;
+  if (fs::exists(dir / "checkpoint" / "loop.json") ||
+      fs::exists(dir / "checkpoint.old" / "loop.json")) {
+    train::Resume(train_dir, quiet);
+    return;
+  }
+  // Killed before its first checkpoint: nothing to keep.
+  fs::remove_all(dir);
+  train::Train(cfg, "", train_dir, quiet);
+}
+
+// Trains the run (or its policy bank) into `train_dir`. Returns "" on success, else the
+// divergence message.
+std::string TrainOrResume(const train::RunConfig& cfg, const std::vector<int>& bank,
+                          const std::string& train_dir) {
   try {
-    if (fs::exists(dir / "model.safetensors")) return "";
-    if (fs::exists(dir / "checkpoint" / "loop.json") ||
-        fs::exists(dir / "checkpoint.old" / "loop.json")) {
-      train::Resume(train_dir, quiet);
+    if (bank.empty()) {
+      TrainOneOrResume(cfg, train_dir);
       return "";
     }
-    // Killed before its first checkpoint: nothing to keep.
-    fs::remove_all(dir);
-    train::Train(cfg, "", train_dir, quiet);
+    // The layout of train::TrainBank, member by member so that each one resumes.
+    const fs::path bank_file = fs::path(train_dir) / "bank.json";
+    if (!fs::exists(bank_file)) {
+      WriteFileAtomic(bank_file, nlohmann::json{{"fleet_sizes", bank}}.dump(2) + "\n");
+    }
+    for (int k : bank) {
+      TrainOneOrResume(train::BankMemberConfig(cfg, k), train::BankMemberDir(train_dir, k));
+    }
     return "";
   } catch (const NumericError& e) {
     return e.what();
   }
+}
+
+// Wall time and environment steps of the training, summed over members and resumed
+// invocations (their run.json files).
+std::pair<double, long long> TrainingCost(const std::vector<int>& bank,
+                                          const std::string& train_dir) {
+  std::vector<std::string> dirs;
+  if (bank.empty()) dirs.push_back(train_dir);
+  for (int k : bank) dirs.push_back(train::BankMemberDir(train_dir, k));
+  double wall = 0;
+  long long steps = 0;
+  for (const auto& d : dirs) {
+    const nlohmann::json j =
+        nlohmann::json::parse(ReadFile(fs::path(d) / "run.json"), nullptr, false);
+    if (!j.is_object()) continue;
+    wall += j.value("wall_s", 0.0);
+    steps += j.value("env_steps", 0LL);
+  }
+  return {wall, steps};
 }
 
 // learning_curve.csv of the run as {"episode": [...], "return": [...], ...} (every column).
@@ -98,7 +135,8 @@ nlohmann::json ReadLearningCurve(const std::string& train_dir) {
 std::string RunConfigHash(const ExperimentSpec& spec, const Size& size, const RunKey& run) {
   const std::string text = config::ToToml(TrainConfigOf(spec, size, run)) +
                            config::ToToml(EvalConfigOf(spec, size, run)) +
-                           fmt::format("eval_episodes={}\nalgo={}\n", size.eval_episodes, run.algo);
+                           fmt::format("eval_episodes={}\nalgo={}\nbank={}\n", size.eval_episodes,
+                                       run.algo, nlohmann::json(spec.bank_fleet_sizes).dump());
   return fmt::format("{:016x}", config::Fnv1a(text));
 }
 
@@ -144,7 +182,7 @@ nlohmann::json ExecuteRun(const ExperimentSpec& spec, const Size& size, const Ru
   r["config_hash"] = RunConfigHash(spec, size, run);
 
   if (mode.kind != EvalKind::kPlanner) {
-    const std::string diverged = TrainOrResume(train_cfg, train_dir);
+    const std::string diverged = TrainOrResume(train_cfg, spec.bank_fleet_sizes, train_dir);
     if (!diverged.empty()) {
       r["status"] = "diverged";
       r["error"] = diverged;
@@ -153,21 +191,18 @@ nlohmann::json ExecuteRun(const ExperimentSpec& spec, const Size& size, const Ru
       WriteFileAtomic(fs::path(run_dir) / "result.json", r.dump(1) + "\n");
       return r;
     }
-    r["learning_curve"] = ReadLearningCurve(train_dir);
-    // The training's own wall time, summed over resumed invocations.
-    const nlohmann::json run_json =
-        nlohmann::json::parse(ReadFile(fs::path(train_dir) / "run.json"), nullptr, false);
-    if (run_json.is_object() && run_json.contains("wall_s")) {
-      r["train_wall_s"] = run_json["wall_s"];
-      r["train_env_steps"] = run_json.value("env_steps", 0);
-    }
+    r["learning_curve"] =
+        ReadLearningCurve(Evaluator::TrainedRunFor(train_dir, eval_cfg.scenario.fleet.uavs));
+    const auto [wall, steps] = TrainingCost(spec.bank_fleet_sizes, train_dir);
+    r["train_wall_s"] = wall;
+    r["train_env_steps"] = steps;
   }
   const auto t_eval = std::chrono::steady_clock::now();
 
   // ---- evaluate on fresh seeded episodes ----
   world::ValidateScenario(eval_cfg.scenario);
   const auto world = world::World::Make(eval_cfg.scenario);
-  std::unique_ptr<world::Policy> policy = MakeEvalPolicy(mode, train_dir, train_cfg, *world);
+  Evaluator evaluator(mode, train_dir, eval_cfg.scenario, *world);
   world::Env env(world);
   const double dt = world->dt_s();
   const auto eval_seed = static_cast<uint64_t>(kEvalSeedOffset + run.seed);
@@ -177,13 +212,14 @@ nlohmann::json ExecuteRun(const ExperimentSpec& spec, const Size& size, const Ru
   PathRecorder path;
   for (int k = 0; k < size.eval_episodes; ++k) {
     const uint64_t seed = planners::EpisodeSeed(eval_seed, k);
-    const world::EpisodeMetrics m =
-        planners::RunEpisode(env, *policy, seed, k == 0 ? &path : nullptr);
+    const Evaluator::Episode ep = evaluator.Run(env, seed, k == 0 ? &path : nullptr);
+    const world::EpisodeMetrics& m = ep.metrics;
     if (k == 0) path.SetMetrics(m);
     nlohmann::json e;
     e["episode"] = k;
     e["episode_seed"] = seed;
     for (const auto& [name, v] : EpisodeColumns(m, dt)) e[name] = v;
+    for (const auto& [name, v] : ep.fault_columns) e[name] = v;
     episodes.push_back(std::move(e));
     curves.push_back(m.coverage_curve);
   }

@@ -114,6 +114,23 @@ void Finish(const ExperimentSpec& spec, const Size& size, const std::vector<RunK
   WriteFileAtomic(fs::path(out_dir) / "report.md", ReportMarkdown(spec, summary, ctx));
 }
 
+// Copies a training folder (a run or a policy bank) without its checkpoints.
+void CopyTrainedRun(const fs::path& src, const fs::path& dst) {
+  if (!fs::exists(src)) return;
+  for (auto it = fs::recursive_directory_iterator(src); it != fs::recursive_directory_iterator();
+       ++it) {
+    const std::string name = it->path().filename().string();
+    if (it->is_directory() && name.rfind("checkpoint", 0) == 0) {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (!it->is_regular_file()) continue;
+    const fs::path to = dst / fs::relative(it->path(), src);
+    fs::create_directories(to.parent_path());
+    fs::copy_file(it->path(), to, fs::copy_options::overwrite_existing);
+  }
+}
+
 }  // namespace
 
 std::string ExperimentNameIn(const std::string& dir) {
@@ -244,13 +261,7 @@ ExperimentOutcome MergeExperiments(const ExperimentSpec& spec, const std::vector
       }
       const fs::path dst = out / "runs" / k.id;
       if (fs::absolute(src).lexically_normal() == fs::absolute(dst).lexically_normal()) continue;
-      for (const char* f : {"train/config.toml", "train/run.json", "train/learning_curve.csv",
-                            "train/model.safetensors"}) {
-        if (fs::exists(src / f)) {
-          fs::create_directories((dst / f).parent_path());
-          fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
-        }
-      }
+      CopyTrainedRun(src / "train", dst / "train");
       WriteFileAtomic(dst / "result.json", ReadFile(src / "result.json"));  // last: the marker
     }
   }

@@ -81,6 +81,9 @@ struct ExperimentSpec {
   std::vector<Plot> plots;
   std::vector<PaperValue> paper;
   std::string paper_claim;  // the paper's qualitative statement, for "agrees or not"
+  // Learned runs train a policy bank with these fleet sizes (paper §5.7.1: "trained for both
+  // two- and three-UAV configurations"); empty: one run for the condition's fleet.
+  std::vector<int> bank_fleet_sizes;
   Size full;
   Size quick;
 };

@@ -286,8 +286,10 @@ std::vector<ExperimentSpec> BuildSpecs() {
         "Coverage paths with three UAVs: no failure (Fig. 15), one (16) and two (17) failures";
     s.paper_section = "5.7.1";
     s.description =
-        "Three UAVs on 1000 × 1000 m with one random obstacle, trained without faults and "
-        "evaluated with: no failure; UAV 3 failing after covering 3 cells; and UAV 2 also "
+        "Three UAVs on 1000 × 1000 m with one random obstacle, trained without faults as a "
+        "policy bank for 2 and 3 UAVs (the survivors switch to the 2-UAV networks; one survivor "
+        "keeps them) and evaluated with: no failure; UAV 3 failing after covering 3 cells; and UAV "
+        "2 also "
         "failing after covering 8 cells (the paper: five cells after UAV 3's failure; the "
         "world counts a UAV's own cells from the start).";
     Condition none = Uavs(3, "failures");
@@ -308,6 +310,7 @@ std::vector<ExperimentSpec> BuildSpecs() {
     s.conditions = {none, one, two};
     s.axes = {{"failures", "failed UAVs", ""}};
     s.algorithms = {"sert-dqn+", "sert-dqn", "greedy"};
+    s.bank_fleet_sizes = {2, 3};
     s.metrics = {"coverage_time_s", "success", "overlap_cells", "uavs_failed"};
     s.plots = {Plot{"paths", "paths", "", "", "Coverage paths under failures"},
                MetricPlot("completion_time", "failures", "coverage_time_s",
@@ -316,7 +319,7 @@ std::vector<ExperimentSpec> BuildSpecs() {
         "the surviving UAVs complete the coverage after one and after two failures, with more "
         "overlap and a longer time after the second";
     s.full = Full();
-    s.quick = Quick();
+    s.quick = Quick({"fail1", "fail2"});
     specs.push_back(s);
   }
   {  // ---- Fig. 18: comm loss vs obstacles (§5.7.2) ----
