@@ -6,8 +6,8 @@
 // what the phase-parallel updates buy; the `paper` rows use the defaults of DESIGN.md §4,
 // the `tuned` rows the learner preset that `make demo` and the convergence test train with.
 //
-//   BM_TrainEnvStep/<preset>/<learner preset>/threads:T
-//     paper-small (5×5, 2 UAVs) and paper-large (15×15, 5 UAVs)
+//   BM_TrainEnvStep/<scenario>_<learner preset>/threads:T
+//     small_5x5_2uav = paper-small, large_15x15_5uav = paper-large
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -68,25 +68,25 @@ void BM_TrainEnvStep(benchmark::State& state, const char* preset, const char* le
   TrainEnvStep(state, preset, learner_preset);
 }
 
-BENCHMARK_CAPTURE(BM_TrainEnvStep, paper_small / paper, "paper-small", "paper")
+BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_paper, "paper-small", "paper")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrainEnvStep, paper_small / tuned, "paper-small", "tuned")
+BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_tuned, "paper-small", "tuned")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrainEnvStep, paper_large / paper, "paper-large", "paper")
+BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_paper, "paper-large", "paper")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrainEnvStep, paper_large / tuned, "paper-large", "tuned")
+BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_tuned, "paper-large", "tuned")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")

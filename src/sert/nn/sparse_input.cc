@@ -31,25 +31,23 @@ inline uint32_t NonzeroMask8(const float* p) {
 template <int R, int MaxR = R>
 using Chunk = Eigen::Matrix<float, R, 1, Eigen::ColMajor, MaxR, 1>;
 
-// y[:, b] += x(j, b) · w[:, j] for every recorded sample b of each input row j, on the n
-// output rows that w and y point at.
+// y[:, b] += Σ_j x(j, b) · w[:, j] over the recorded rows j of each sample b (ascending),
+// on the n output rows that w and y point at; y[:, b] stays in registers.
 template <int R, int MaxR = R>
-void MultiplyRows(const float* w, Eigen::Index ldw, const float* x, Eigen::Index ldx, float* y,
-                  Eigen::Index ldy, const uint64_t* bits, int rows, int words, Eigen::Index n) {
+void MultiplyCols(const float* w, Eigen::Index ldw, const float* x, Eigen::Index ldx, float* y,
+                  Eigen::Index ldy, const int32_t* start, const int32_t* rows, int batch,
+                  Eigen::Index n) {
   using C = Chunk<R, MaxR>;
-  for (int j = 0; j < rows; ++j) {
-    const uint64_t* row_bits = bits + static_cast<size_t>(j) * words;
-    bool any = false;
-    for (int k = 0; k < words; ++k) any |= row_bits[k] != 0;
-    if (!any) continue;
-    const C wj = Eigen::Map<const C>(w + j * ldw, n);
-    for (int k = 0; k < words; ++k) {
-      for (uint64_t m = row_bits[k]; m != 0; m &= m - 1) {
-        const Eigen::Index b = 64 * k + std::countr_zero(m);
-        Eigen::Map<C> yb(y + b * ldy, n);
-        yb.noalias() += x[b * ldx + j] * wj;
-      }
+  for (int b = 0; b < batch; ++b) {
+    if (start[b] == start[b + 1]) continue;
+    Eigen::Map<C> yb(y + b * ldy, n);
+    C acc = yb;
+    const float* xb = x + b * ldx;
+    for (int32_t k = start[b]; k < start[b + 1]; ++k) {
+      const int32_t j = rows[k];
+      acc.noalias() += xb[j] * Eigen::Map<const C>(w + j * ldw, n);
     }
+    yb = acc;
   }
 }
 
@@ -99,9 +97,9 @@ void ForEachChunk(Eigen::Index out, Args... args) {
 template <int R, int MaxR>
 struct MultiplyKernel {
   static void Run(Eigen::Index r0, Eigen::Index n, const ConstMatrixRef* w, const ConstMatrixRef* x,
-                  MatrixRef* y, const uint64_t* bits, int rows, int words) {
-    MultiplyRows<R, MaxR>(w->data() + r0, w->outerStride(), x->data(), x->outerStride(),
-                          y->data() + r0, y->outerStride(), bits, rows, words, n);
+                  MatrixRef* y, const int32_t* start, const int32_t* rows, int batch) {
+    MultiplyCols<R, MaxR>(w->data() + r0, w->outerStride(), x->data(), x->outerStride(),
+                          y->data() + r0, y->outerStride(), start, rows, batch, n);
   }
 };
 
@@ -120,7 +118,10 @@ struct OuterKernel {
 SparseInputPattern::SparseInputPattern(int rows, int max_batch)
     : rows_(rows),
       words_((max_batch + 63) / 64),
-      bits_(static_cast<size_t>(rows) * static_cast<size_t>((max_batch + 63) / 64), 0) {
+      bits_(static_cast<size_t>(rows) * static_cast<size_t>((max_batch + 63) / 64), 0),
+      col_start_(static_cast<size_t>(max_batch) + 1, 0),
+      col_rows_(std::make_unique_for_overwrite<int32_t[]>(static_cast<size_t>(rows) *
+                                                          static_cast<size_t>(max_batch))) {
   SERT_CHECK(rows > 0 && max_batch > 0);
 }
 
@@ -140,27 +141,35 @@ void SparseInputPattern::Build(const ConstMatrixRef& x) {
   SERT_CHECK(x.rows() == rows_ && x.cols() >= 1 && x.cols() <= 64 * Eigen::Index{words_});
   batch_ = static_cast<int>(x.cols());
   std::fill(bits_.begin(), bits_.end(), 0);
+  int32_t count = 0;
   for (Eigen::Index b = 0; b < x.cols(); ++b) {
     const float* col = x.data() + b * x.outerStride();
     uint64_t* word = bits_.data() + b / 64;
     const uint64_t bit = uint64_t{1} << (b % 64);
+    col_start_[static_cast<size_t>(b)] = count;
     Eigen::Index r = 0;
     for (; r + 8 <= rows_; r += 8) {
       for (uint32_t m = NonzeroMask8(col + r); m != 0; m &= m - 1) {
-        word[(r + std::countr_zero(m)) * words_] |= bit;
+        const auto j = static_cast<int32_t>(r + std::countr_zero(m));
+        word[j * words_] |= bit;
+        col_rows_[count++] = j;
       }
     }
     for (; r < rows_; ++r) {
-      if (col[r] != 0.0f) word[r * words_] |= bit;
+      if (col[r] != 0.0f) {
+        word[r * words_] |= bit;
+        col_rows_[count++] = static_cast<int32_t>(r);
+      }
     }
   }
+  col_start_[static_cast<size_t>(x.cols())] = count;
 }
 
 void SparseInputPattern::MultiplyAccumulate(const ConstMatrixRef& w, const ConstMatrixRef& x,
                                             MatrixRef y) const {
   SERT_CHECK(w.cols() == rows_ && x.rows() == rows_ && x.cols() == batch_);
   SERT_CHECK(y.rows() == w.rows() && y.cols() == batch_);
-  ForEachChunk<MultiplyKernel>(w.rows(), &w, &x, &y, bits_.data(), rows_, words_);
+  ForEachChunk<MultiplyKernel>(w.rows(), &w, &x, &y, col_start_.data(), col_rows_.get(), batch_);
 }
 
 void SparseInputPattern::OuterAccumulate(const ConstMatrixRef& dz, const ConstMatrixRef& x,

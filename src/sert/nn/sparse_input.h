@@ -3,12 +3,13 @@
 // entries of a batch X [in, B] are zero. For such X, Y = W·X touches only the columns of W
 // that meet a nonzero, and dW += dZ·Xᵀ only those columns of dW.
 //
-// The pattern is one bit per (input row, sample): for each input row j, the samples where
-// X(j, b) ≠ 0. The products walk the rows in order, so each column of W (or dW) is read
-// once, sequentially, and applied to the samples that use it; a column is split into chunks
-// of at most 64 floats so that it stays in registers. Measured on 128×1125×64 at 10 %
-// density: forward 45 µs and weight gradient 40 µs against 210 µs each for the dense GEMM;
-// the two break even at about 40-50 % density.
+// The pattern is kept two ways: per sample, the list of its nonzero input rows (the forward
+// product accumulates each output column in registers over that list, reading the columns
+// of W it meets), and one bit per (input row, sample) (the weight gradient walks the rows in
+// order, accumulating each column of dW in registers over the samples that use it). Columns
+// are split into chunks of at most 64 floats so that they stay in registers. Measured on
+// 128×1125×64 at 10 % density: forward 45 µs and weight gradient 40 µs against 210 µs each for the
+// dense GEMM; the two break even at about 40-50 % density.
 //
 // The sums run in a different order than the GEMM's, so results agree with the dense path
 // to float rounding, not bit for bit. NaN counts as nonzero; an Inf or NaN weight meeting a
@@ -16,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "sert/nn/eigen_types.h"
@@ -44,7 +46,11 @@ class SparseInputPattern {
   int rows_ = 0;
   int words_ = 0;  // 64-sample words per row
   int batch_ = 0;
-  std::vector<uint64_t> bits_;  // [rows][words]
+  std::vector<uint64_t> bits_;      // [rows][words]
+  std::vector<int32_t> col_start_;  // [max_batch + 1]: sample b's rows in col_rows_
+  // Nonzero input rows, sample after sample: room for rows · max_batch entries, left
+  // uninitialised so that only the pages a batch uses are ever touched.
+  std::unique_ptr<int32_t[]> col_rows_;
 };
 
 }  // namespace sert::nn
