@@ -83,7 +83,7 @@ TEST(PaperSpecs, LambdaSweepSetsLambda) {
   EXPECT_DOUBLE_EQ(*lambdas.rbegin(), 0.9);
 }
 
-TEST(BaseRunConfig, IsThePapersWithOneThreadPerRun) {
+TEST(BaseRunConfig, IsThePapersScenarioWithTheTunedLearnerAndOneThreadPerRun) {
   const train::RunConfig c = BaseRunConfig();
   EXPECT_EQ(c.scenario.area.width_m, 1000);
   EXPECT_EQ(c.scenario.area.cell_m, 200);
@@ -91,6 +91,9 @@ TEST(BaseRunConfig, IsThePapersWithOneThreadPerRun) {
   EXPECT_EQ(c.scenario.fleet.endurance_s, 1800);
   EXPECT_EQ(c.scenario.rewards.preset, "paper");
   EXPECT_EQ(c.learner.hidden, (std::vector<int>{128, 64}));
+  EXPECT_EQ(c.learner.observation, "egocentric");  // the `tuned` learner preset
+  EXPECT_TRUE(c.learner.double_q);
+  EXPECT_DOUBLE_EQ(c.learner.lambda, 0.6);  // the paper's, for the studies to vary
   EXPECT_EQ(c.train.threads, 1);
 }
 

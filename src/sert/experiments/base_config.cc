@@ -1,12 +1,18 @@
 // The base config of the experiments (see base_config.h).
 #include "sert/experiments/base_config.h"
 
+#include "sert/agents/learner_presets.h"
 #include "sert/core/config.h"
 
 namespace sert::experiments {
 
 train::RunConfig BaseRunConfig() {
-  train::RunConfig c;  // every default of the schemas is the paper's (DESIGN.md §4)
+  // The learner: the `tuned` preset over the paper's defaults (README "Learning": with the
+  // paper's exact defaults the greedy policies loop on these grids). A spec or condition
+  // that studies a learner key (λ, the replay sampler) overrides it on top.
+  toml::table t;
+  agents::ApplyLearnerPreset(t, "tuned");
+  train::RunConfig c = config::Read<train::RunConfig>(t, "learner preset tuned");
   c.scenario.area.width_m = 1000;
   c.scenario.area.height_m = 1000;
   c.scenario.area.cell_m = 200;

@@ -12,8 +12,9 @@
 namespace sert::experiments {
 
 // The config every experiment run starts from: the paper's scenario (1000 × 1000 m, 200 m
-// cells, 20 m/s, 30 min, paper rewards) and learner (Table 1), one thread per run (the
-// runner runs whole runs in parallel instead).
+// cells, 20 m/s, 30 min, paper rewards) and its learner (Table 1) with the `tuned` learner
+// preset on top (agents/learner_presets.h), one thread per run (the runner runs whole runs
+// in parallel instead).
 train::RunConfig BaseRunConfig();
 
 // BaseRunConfig with `overrides` (`key=value`, as `--set`) applied in order, read back
