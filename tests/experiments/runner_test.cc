@@ -226,7 +226,8 @@ TEST(Runner, FaultExperimentsTrainAPolicyBankAndFlySertDqnPlus) {
   spec.conditions.resize(1);
   spec.conditions[0].overrides.push_back("fleet.uavs=3");
   spec.conditions[0].eval_overrides = {
-      "faults.failure=[{uav = 2, after_cells = 2}]",
+      // At a step, not after a cell count: the tiny policies may never cover the cells.
+      "faults.failure=[{uav = 2, at_step = 3}]",
       "faults.comm_loss=[{uav = 1, start_step = 1, end_step = 4}]"};
   spec.bank_fleet_sizes = {2, 3};
   spec.algorithms = {"sert-dqn+", "sert-dqn", "greedy"};
