@@ -1,7 +1,8 @@
 // `sert experiment list|run|merge`: the paper's experiments (DESIGN.md §6; paper §5), one
 // spec per figure or table (experiments/specs.h). `run NAME --out DIR` trains and evaluates
 // every run of the spec on --jobs worker threads, resumes a killed experiment from the runs
-// it finished, and writes results.csv, summary.json, the plots and report.md; `--shard I/N`
+// it finished, and writes results.csv, summary.json, the plots and report.md; `--seeds K` and
+// `--train-episodes N` shrink a size to fit a machine (the report says so); `--shard I/N`
 // runs every N-th run from the I-th on, and `merge DIRS... --out DIR` combines the shards.
 #include <fmt/format.h>
 
@@ -23,6 +24,7 @@ struct RunArgs {
   std::string name;
   bool quick = false;
   int seeds = 0;
+  int train_episodes = 0;
   int jobs = 2;
   std::string shard;
   bool no_plots = false;
@@ -74,20 +76,26 @@ void Run(const RunArgs& args) {
   experiments::RunOptions opt;
   opt.quick = args.quick;
   opt.seeds = args.seeds;
+  opt.train_episodes = args.train_episodes;
   opt.jobs = args.jobs;
   if (!args.shard.empty()) opt.shard = experiments::ParseShard(args.shard);
   opt.plots = !args.no_plots;
-  opt.command = fmt::format("sert experiment run {}{}{}{}{} --out {}", args.name,
-                            args.quick ? " --quick" : "",
-                            args.seeds > 0 ? fmt::format(" --seeds {}", args.seeds) : "",
-                            args.jobs != 2 ? fmt::format(" --jobs {}", args.jobs) : "",
-                            args.shard.empty() ? "" : " --shard " + args.shard, args.out_dir);
+  opt.command = fmt::format(
+      "sert experiment run {}{}{}{}{}{} --out {}", args.name, args.quick ? " --quick" : "",
+      args.seeds > 0 ? fmt::format(" --seeds {}", args.seeds) : "",
+      args.train_episodes > 0 ? fmt::format(" --train-episodes {}", args.train_episodes) : "",
+      args.jobs != 2 ? fmt::format(" --jobs {}", args.jobs) : "",
+      args.shard.empty() ? "" : " --shard " + args.shard, args.out_dir);
   opt.on_run = [](int finished, int total, const std::string& line) {
     fmt::print("  [{}/{}] {}\n", finished, total, line);
     std::fflush(stdout);
   };
-  fmt::print("experiment {} ({}), {} size, {} jobs\n", spec.name, spec.title,
-             args.quick ? "quick" : "full", args.jobs);
+  fmt::print("experiment {} ({}), {} size{}, {} jobs\n", spec.name, spec.title,
+             args.quick ? "quick" : "full",
+             args.train_episodes > 0
+                 ? fmt::format(" with {} training episodes per run", args.train_episodes)
+                 : "",
+             args.jobs);
   PrintOutcome(experiments::RunExperiment(spec, opt, args.out_dir), args.out_dir);
 }
 
@@ -118,6 +126,9 @@ void AddExperimentCommand(CLI::App& app) {
   run->add_flag("--quick", run_args->quick, "the CI size (tens of training episodes)");
   run->add_option("--seeds", run_args->seeds, "seeds per condition and algorithm (default: spec)")
       ->check(CLI::Range(1, 1000));
+  run->add_option("--train-episodes", run_args->train_episodes,
+                  "training episodes per learned run (default: spec), to shorten a size")
+      ->check(CLI::Range(1, 10000000));
   run->add_option("--jobs", run_args->jobs, "runs in parallel (one thread each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));

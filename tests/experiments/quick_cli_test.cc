@@ -128,6 +128,7 @@ TEST(ExperimentCli, BadInputIsOneLineAndExitCode2) {
   for (const auto& [args, fragment] : std::vector<std::pair<std::string, std::string>>{
            {"experiment run fig99 --out x", "unknown experiment 'fig99'"},
            {"experiment run fig7 --quick --shard 3/2 --out x", "--shard"},
+           {"experiment run fig7 --quick --train-episodes 0 --out x", "--train-episodes"},
            {"experiment merge nowhere --out x", "holds no experiment"},
            {"render --run nowhere --out x.png", "not a run directory"},
            {"render --run nowhere --out x.gif", ".png or .svg"}}) {

@@ -188,6 +188,43 @@ TEST(Runner, RefusesAFolderOfAnotherExperimentOrSize) {
   EXPECT_THROW(ExperimentNameIn(tmp.Sub("nothing")), InputError);
 }
 
+TEST(Runner, TrainEpisodesShortenEveryLearnedRunAndTheReportSaysSo) {
+  TempDir tmp;
+  const ExperimentSpec spec = testing::TinySpec();  // full size: 5 training episodes
+  RunOptions o = Quiet();
+  o.train_episodes = 2;
+  const std::string out = tmp.Sub("out");
+  EXPECT_TRUE(RunExperiment(spec, o, out).complete);
+  const auto ej = nlohmann::json::parse(Read(out, "experiment.json"));
+  EXPECT_EQ(ej["train_episodes"], 2);
+  EXPECT_EQ(nlohmann::json::parse(Read(out, "summary.json"))["train_episodes"], 2);
+  for (const RunKey& k : PlanRuns(spec, SizeOf(spec, false, 0, 2))) {
+    if (k.algo == "greedy") continue;
+    const fs::path train = fs::path(out) / "runs" / k.id / "train";
+    EXPECT_EQ(train::ReadRunConfig(train.string()).train.episodes, 2) << k.id;
+    const auto r = nlohmann::json::parse(ReadFile(fs::path(out) / "runs" / k.id / "result.json"));
+    EXPECT_EQ(r["train_episodes"], 2) << k.id;
+  }
+  const std::string report = Read(out, "report.md");
+  EXPECT_THAT(report, HasSubstr("| size | full with shortened training (not the paper's) |"));
+  EXPECT_THAT(
+      report,
+      HasSubstr("| training episodes per run | 2 (--train-episodes; this size's own: 5) |"));
+  // The same folder at another length is refused, naming the key; a merge keeps the length.
+  RunOptions longer = Quiet();
+  try {
+    RunExperiment(spec, longer, out);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("train_episodes"));
+  }
+  const ExperimentOutcome m = MergeExperiments(spec, {out}, tmp.Sub("merged"), false, "merge");
+  EXPECT_TRUE(m.complete);
+  EXPECT_EQ(Read(tmp.Sub("merged"), "results.csv"), Read(out, "results.csv"));
+  o.train_episodes = -1;
+  EXPECT_THROW(RunExperiment(spec, o, tmp.Sub("bad")), InputError);
+}
+
 TEST(Runner, UnknownAlgorithmInASpecIsAnInputError) {
   TempDir tmp;
   ExperimentSpec spec = testing::TinySpec();

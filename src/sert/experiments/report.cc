@@ -56,9 +56,19 @@ std::string ReportMarkdown(const ExperimentSpec& spec, const json& summary,
   // ---- what was run ----
   Out(md, "## What was run\n\n");
   Out(md, "| | |\n|---|---|\n");
-  Out(md, "| size | {} |\n", ctx.quick ? "quick (CI size, not the paper's)" : "full (the paper's)");
+  const int spec_episodes = (ctx.quick ? spec.quick : spec.full).train_episodes;
+  const int episodes = summary["train_episodes"].get<int>();
+  Out(md, "| size | {} |\n",
+      ctx.quick                   ? "quick (CI size, not the paper's)"
+      : episodes != spec_episodes ? "full with shortened training (not the paper's)"
+                                  : "full (the paper's)");
   Out(md, "| seeds | {} |\n", summary["seeds"].get<int>());
-  Out(md, "| training episodes per run | {} |\n", summary["train_episodes"].get<int>());
+  if (episodes == spec_episodes) {
+    Out(md, "| training episodes per run | {} |\n", episodes);
+  } else {
+    Out(md, "| training episodes per run | {} (--train-episodes; this size's own: {}) |\n",
+        episodes, spec_episodes);
+  }
   Out(md, "| evaluation episodes per run | {} (fresh seeded episodes, greedy policy) |\n",
       summary["eval_episodes"].get<int>());
   std::string algos;

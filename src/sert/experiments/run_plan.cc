@@ -56,9 +56,10 @@ Shard ParseShard(const std::string& text) {
   return s;
 }
 
-Size SizeOf(const ExperimentSpec& spec, bool quick, int seeds) {
+Size SizeOf(const ExperimentSpec& spec, bool quick, int seeds, int train_episodes) {
   Size s = quick ? spec.quick : spec.full;
   if (seeds > 0) s.seeds = seeds;
+  if (train_episodes > 0) s.train_episodes = train_episodes;
   return s;
 }
 

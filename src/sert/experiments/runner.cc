@@ -147,8 +147,11 @@ ExperimentOutcome RunExperiment(const ExperimentSpec& spec, const RunOptions& op
                                 const std::string& out_dir) {
   const auto t0 = std::chrono::steady_clock::now();
   if (options.jobs < 1) ThrowInput("--jobs {}: expected at least 1", options.jobs);
+  if (options.train_episodes < 0) {
+    ThrowInput("--train-episodes {}: expected at least 1", options.train_episodes);
+  }
   ValidateSpec(spec);
-  const Size size = SizeOf(spec, options.quick, options.seeds);
+  const Size size = SizeOf(spec, options.quick, options.seeds, options.train_episodes);
   const std::vector<RunKey> runs = SelectShard(PlanRuns(spec, size), options.shard);
   const fs::path out(out_dir);
   const json ej = ExperimentJson(spec, size, options.quick, options.shard);
@@ -244,7 +247,8 @@ ExperimentOutcome MergeExperiments(const ExperimentSpec& spec, const std::vector
     }
   }
   const bool quick = first["size"] == "quick";
-  const Size size = SizeOf(spec, quick, first["seeds"].get<int>());
+  const Size size =
+      SizeOf(spec, quick, first["seeds"].get<int>(), first["train_episodes"].get<int>());
   const std::vector<RunKey> runs = PlanRuns(spec, size);
   const fs::path out(out_dir);
   json ej = ExperimentJson(spec, size, quick, Shard{});

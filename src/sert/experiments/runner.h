@@ -23,8 +23,9 @@ namespace sert::experiments {
 
 struct RunOptions {
   bool quick = false;
-  int seeds = 0;  // 0: the size's
-  int jobs = 2;   // runs in parallel
+  int seeds = 0;           // 0: the size's
+  int train_episodes = 0;  // per learned run; 0: the size's
+  int jobs = 2;            // runs in parallel
   Shard shard;
   bool plots = true;
   std::string command;  // for the report
