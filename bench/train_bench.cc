@@ -14,22 +14,17 @@
 #include <string>
 
 #include "sert/agents/learner.h"
-#include "sert/agents/learner_presets.h"
-#include "sert/core/config.h"
 #include "sert/core/malloc_tuning.h"
 #include "sert/replay/transition_store.h"
 #include "sert/train/run_config.h"
 #include "sert/world/env.h"
-#include "sert/world/presets.h"
 #include "sert/world/world.h"
 
 namespace sert {
 namespace {
 
 train::RunConfig Config(const char* preset, const char* learner_preset) {
-  toml::table t = config::ParseToml(world::FindPreset(preset), preset);
-  agents::ApplyLearnerPreset(t, learner_preset);
-  train::RunConfig cfg = config::Read<train::RunConfig>(t, preset);
+  train::RunConfig cfg = train::PresetRunConfig(preset, learner_preset);
   cfg.replay.capacity = 200'000;
   return cfg;
 }

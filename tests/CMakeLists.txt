@@ -12,6 +12,7 @@ function(sert_test_suite folder label)
   set(target sert_${folder}_tests)
   add_executable(${target} ${srcs})
   target_link_libraries(${target} PRIVATE ${S_DEPS} GTest::gtest GTest::gtest_main GTest::gmock sert_warnings)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # common/ helpers
   target_compile_definitions(${target} PRIVATE
     SERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SERT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

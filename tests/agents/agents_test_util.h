@@ -4,9 +4,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -14,6 +12,7 @@
 #include <vector>
 
 #include "sert/agents/learner.h"
+#include "common/temp_dir.h"
 #include "sert/core/atomic_file.h"
 #include "sert/core/rng.h"
 #include "sert/core/safetensors.h"
@@ -118,35 +117,7 @@ struct Playground {
   replay::TransitionStore store;
 };
 
-// A fresh folder under the system temp dir, removed with the object.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = info != nullptr ? std::string(info->test_suite_name()) + "." + info->name()
-                                       : std::string("sert");
-    for (char& c : name) {
-      if (c == '/' || c == ' ') c = '_';
-    }
-    path_ = std::filesystem::temp_directory_path() /
-            ("sert_agents_" + name + "_" + std::to_string(::getpid()) + "_" +
-             std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+using testutil::TempDir;
 
 inline std::string Slurp(const std::string& path) { return ReadFile(path); }
 

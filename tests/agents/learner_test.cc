@@ -216,7 +216,7 @@ void ExpectThreadIndependent(const LearnerConfig& cfg, int uavs, const std::stri
       const TrainStats s = learner->TrainStep(pg.store, pg.env);
       losses.push_back(s.primary_loss);
     }
-    const std::string path = dir.File("state" + std::to_string(threads));
+    const std::string path = dir.Sub("state" + std::to_string(threads));
     learner->SaveState(path);
     states.push_back(Slurp(path));
     std::array<float, 4> q{};
@@ -299,7 +299,7 @@ TEST_P(PerAlgo, ModelRoundTripGivesIdenticalQValues) {
   const auto trained = Make(TinyConfig(GetParam()), *pg.world, 7);
   for (int k = 0; k < 8; ++k) trained->TrainStep(pg.store, pg.env);
   TempDir dir;
-  const std::string path = dir.File("model.safetensors");
+  const std::string path = dir.Sub("model.safetensors");
   trained->SaveModel(path, {{"note", "hello"}, {"algo", GetParam()}});
 
   const auto fresh = Make(TinyConfig(GetParam()), *pg.world, 99);
@@ -311,7 +311,7 @@ TEST_P(PerAlgo, ModelRoundTripGivesIdenticalQValues) {
   EXPECT_EQ(meta.at("algo"), GetParam());
   EXPECT_EQ(QOnManyStates(*fresh, pg.world), want);
   // The loaded learner saves the same file.
-  const std::string again = dir.File("again.safetensors");
+  const std::string again = dir.Sub("again.safetensors");
   fresh->SaveModel(again, {{"note", "hello"}, {"algo", GetParam()}});
   EXPECT_TRUE(Slurp(again) == Slurp(path));
   // The model loads in PyTorch/NumPy: plain safetensors with one tensor per parameter.
@@ -339,12 +339,12 @@ TEST_P(PerAlgo, LoadModelRejectsATruncatedFile) {
   const auto w = testing::MakeTestWorld(4, 4, 2);
   const auto learner = Make(TinyConfig(GetParam()), *w);
   TempDir dir;
-  const std::string good = dir.File("model.safetensors");
+  const std::string good = dir.Sub("model.safetensors");
   learner->SaveModel(good, {});
   const std::string bytes = Slurp(good);
   ASSERT_GT(bytes.size(), 100u);
   for (size_t keep : {size_t{0}, size_t{5}, size_t{9}, bytes.size() / 2, bytes.size() - 1}) {
-    const std::string bad = dir.File("cut" + std::to_string(keep) + ".safetensors");
+    const std::string bad = dir.Sub("cut" + std::to_string(keep) + ".safetensors");
     {
       std::ofstream out(bad, std::ios::binary);
       out.write(bytes.data(), static_cast<std::streamsize>(keep));
@@ -354,7 +354,7 @@ TEST_P(PerAlgo, LoadModelRejectsATruncatedFile) {
     ExpectInputErrorNaming([&] { learner->LoadState(bad); }, bad,
                            "state truncated to " + std::to_string(keep));
   }
-  const std::string missing = dir.File("missing.safetensors");
+  const std::string missing = dir.Sub("missing.safetensors");
   ExpectInputErrorNaming([&] { learner->LoadModel(missing); }, missing, "missing");
   ExpectInputErrorNaming([&] { learner->LoadState(missing); }, missing, "missing state");
   // A failed load leaves the learner usable.
@@ -369,8 +369,8 @@ TEST_P(PerAlgo, LoadModelRejectsAnotherFleetGridOrAlgorithm) {
   const auto w = testing::MakeTestWorld(4, 4, 2);
   const auto learner = Make(TinyConfig(GetParam()), *w);
   TempDir dir;
-  const std::string model = dir.File("model.safetensors");
-  const std::string state = dir.File("state.safetensors");
+  const std::string model = dir.Sub("model.safetensors");
+  const std::string state = dir.Sub("state.safetensors");
   learner->SaveModel(model, {});
   learner->SaveState(state);
 
@@ -399,16 +399,16 @@ TEST_P(PerAlgo, LoadRejectsAnotherFormatVersionAndTheWrongKindOfFile) {
   const auto w = testing::MakeTestWorld(4, 4, 2);
   const auto learner = Make(TinyConfig(GetParam()), *w);
   TempDir dir;
-  const std::string model = dir.File("model.safetensors");
+  const std::string model = dir.Sub("model.safetensors");
   learner->SaveModel(model, {});
   SafetensorsFile file = ReadSafetensors(model);
   EXPECT_EQ(file.metadata.at("format_version"), std::string(nn::kParamFormatVersion));
   file.metadata["format_version"] = "999";
-  const std::string future = dir.File("future.safetensors");
+  const std::string future = dir.Sub("future.safetensors");
   WriteSafetensors(future, file);
   ExpectInputErrorNaming([&] { learner->LoadModel(future); }, future, "format version 999");
   file.metadata.erase("format_version");
-  const std::string unversioned = dir.File("unversioned.safetensors");
+  const std::string unversioned = dir.Sub("unversioned.safetensors");
   WriteSafetensors(unversioned, file);
   ExpectInputErrorNaming([&] { learner->LoadModel(unversioned); }, unversioned, "no version");
   // A model is not a training state (no optimiser moments, RNG streams or counters).
@@ -417,7 +417,7 @@ TEST_P(PerAlgo, LoadRejectsAnotherFormatVersionAndTheWrongKindOfFile) {
   file = ReadSafetensors(model);
   file.tensors["uav1.uav1.0.weight"] =
       SafetensorsTensor::FromF32({2, 2}, std::vector<float>(4, 0.f));
-  const std::string bad = dir.File("bad_shape.safetensors");
+  const std::string bad = dir.Sub("bad_shape.safetensors");
   WriteSafetensors(bad, file);
   ExpectInputErrorNaming([&] { learner->LoadModel(bad); }, bad, "wrong shape");
 }
@@ -435,10 +435,10 @@ TEST_P(PerAlgo, StateRoundTripContinuesIdentically) {
     const auto straight = Make(cfg, *pg.world, 5, 1, TinyReplay(sampler));
     std::vector<TrainStats> want;
     for (int k = 0; k < k_steps; ++k) straight->TrainStep(pg.store, pg.env);
-    const std::string mid = dir.File("mid.safetensors");
+    const std::string mid = dir.Sub("mid.safetensors");
     straight->SaveState(mid);
     for (int k = 0; k < k_steps; ++k) want.push_back(straight->TrainStep(pg.store, pg.env));
-    const std::string end_straight = dir.File("straight.safetensors");
+    const std::string end_straight = dir.Sub("straight.safetensors");
     straight->SaveState(end_straight);
 
     const auto resumed = Make(cfg, *pg.world, 1234, 2, TinyReplay(sampler));
@@ -449,7 +449,7 @@ TEST_P(PerAlgo, StateRoundTripContinuesIdentically) {
       EXPECT_EQ(s.primary_loss, want[static_cast<size_t>(k)].primary_loss) << sampler << " " << k;
     }
     EXPECT_EQ(resumed->train_steps(), 2 * k_steps);
-    const std::string end_resumed = dir.File("resumed.safetensors");
+    const std::string end_resumed = dir.Sub("resumed.safetensors");
     resumed->SaveState(end_resumed);
     EXPECT_TRUE(Slurp(end_resumed) == Slurp(end_straight)) << GetParam() << " " << sampler;
   }
@@ -463,9 +463,9 @@ TEST_P(PerAlgo, TrainsOnAnotherStoreAfterTheFirst) {
   // Compare with a learner trained on the second store after the same first steps.
   Playground b(4, 4, 2, KindOf(GetParam()), 100, 2);
   TempDir dir;
-  learner->SaveState(dir.File("s"));
+  learner->SaveState(dir.Sub("s"));
   const auto twin = Make(TinyConfig(GetParam()), *a.world);
-  twin->LoadState(dir.File("s"));
+  twin->LoadState(dir.Sub("s"));
   {
     // The twin has never seen store a.
     for (int k = 0; k < 3; ++k) {
@@ -474,9 +474,9 @@ TEST_P(PerAlgo, TrainsOnAnotherStoreAfterTheFirst) {
       EXPECT_EQ(x.primary_loss, y.primary_loss) << k;
     }
   }
-  learner->SaveState(dir.File("x"));
-  twin->SaveState(dir.File("y"));
-  EXPECT_TRUE(Slurp(dir.File("x")) == Slurp(dir.File("y")));
+  learner->SaveState(dir.Sub("x"));
+  twin->SaveState(dir.Sub("y"));
+  EXPECT_TRUE(Slurp(dir.Sub("x")) == Slurp(dir.Sub("y")));
 }
 
 // A diverging run (a huge learning rate) stops with a NumericError naming the network and the
@@ -594,7 +594,7 @@ TEST(MadqnTest, UsesTheLocalOnlyObservation) {
   for (const std::string algo : {"madqn", "sert-dqn"}) {
     const LearnerConfig cfg = TinyConfig(algo);
     const auto learner = Make(cfg, *w);
-    const std::string path = dir.File(algo + ".safetensors");
+    const std::string path = dir.Sub(algo + ".safetensors");
     learner->SaveState(path);
     const SafetensorsFile file = ReadSafetensors(path);
     const auto sizes = testing::PrimarySizes(cfg, 4, 4);
@@ -643,8 +643,8 @@ TEST(MadqnTest, AlwaysUsesTheIndependentReplay) {
   for (const std::string sampler : {"independent", "similarity", "shared_uniform"}) {
     const auto learner = Make(TinyConfig("madqn"), *pg.world, 3, 1, TinyReplay(sampler));
     for (int k = 0; k < 6; ++k) learner->TrainStep(pg.store, pg.env);
-    learner->SaveState(dir.File(sampler));
-    states.push_back(Slurp(dir.File(sampler)));
+    learner->SaveState(dir.Sub(sampler));
+    states.push_back(Slurp(dir.Sub(sampler)));
   }
   EXPECT_TRUE(states[1] == states[0]);
   EXPECT_TRUE(states[2] == states[0]);
@@ -654,8 +654,8 @@ TEST(MadqnTest, AlwaysUsesTheIndependentReplay) {
   for (const std::string sampler : {"independent", "shared_uniform"}) {
     const auto learner = Make(TinyConfig("sert-dqn"), *ps.world, 3, 1, TinyReplay(sampler));
     for (int k = 0; k < 6; ++k) learner->TrainStep(ps.store, ps.env);
-    learner->SaveState(dir.File("sert" + sampler));
-    sert.push_back(Slurp(dir.File("sert" + sampler)));
+    learner->SaveState(dir.Sub("sert" + sampler));
+    sert.push_back(Slurp(dir.Sub("sert" + sampler)));
   }
   EXPECT_FALSE(sert[1] == sert[0]);
 }

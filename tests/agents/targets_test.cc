@@ -218,7 +218,7 @@ void CheckTargets(LearnerConfig cfg, int uavs, bool terminal, int steps = 4) {
   int discriminating = 0;
   int double_discriminating = 0;
   for (int k = 0; k < steps; ++k) {
-    const std::string path = dir.File("before" + std::to_string(k));
+    const std::string path = dir.Sub("before" + std::to_string(k));
     learner->SaveState(path);
     if (cfg.double_q) {
       // Scramble the primaries' target networks, so that the online and the target

@@ -11,13 +11,11 @@
 #include <memory>
 #include <string>
 
-#include "sert/agents/learner_presets.h"
-#include "sert/core/config.h"
 #include "sert/planners/rollout.h"
 #include "sert/train/evaluate.h"
+#include "sert/train/run_config.h"
 #include "sert/train/trainer.h"
 #include "sert/world/env.h"
-#include "sert/world/presets.h"
 #include "sert/world/world.h"
 
 namespace sert::train {
@@ -38,9 +36,7 @@ struct Outcome {
 };
 
 RunConfig TunedRun(const std::string& algo) {
-  toml::table t = config::ParseToml(world::FindPreset("paper-small"), "preset paper-small");
-  agents::ApplyLearnerPreset(t, "tuned");
-  RunConfig cfg = config::Read<RunConfig>(t, "preset paper-small");
+  RunConfig cfg = PresetRunConfig("paper-small", "tuned");
   cfg.learner.algo = algo;
   cfg.train.episodes = kEpisodes;
   cfg.train.seed = kTrainSeed;

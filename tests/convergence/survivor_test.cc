@@ -30,7 +30,7 @@ TEST(OneSurvivor, TrainedPolicyFromTheBankCoversEverything) {
   cfg.learner.epsilon_steps = 3000;
   cfg.train.episodes = 400;
   cfg.train.threads = 1;
-  const std::string dir = (TempDir() / "one_uav").string();
+  const std::string dir = (ProcessTempDir() / "one_uav").string();
   train::TrainOptions options;
   options.progress = false;
   train::Train(cfg, "", dir, options);

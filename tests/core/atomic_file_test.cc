@@ -2,13 +2,13 @@
 #include "sert/core/atomic_file.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "common/temp_dir.h"
 #include "sert/core/error.h"
 
 namespace sert {
@@ -16,22 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// This process's scratch folder, removed at exit.
-const fs::path& Root() {
-  struct Owned {
-    fs::path dir =
-        fs::path(::testing::TempDir()) / ("sert_core_test_" + std::to_string(::getpid()));
-    ~Owned() {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    }
-  };
-  static const Owned owned;
-  return owned.dir;
-}
-
 fs::path FreshDir(const std::string& name) {
-  const fs::path dir = Root() / name;
+  const fs::path dir = testutil::ProcessTempDir() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

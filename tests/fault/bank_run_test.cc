@@ -13,7 +13,7 @@ namespace sert::train {
 namespace {
 
 using fault::testing::OpenScenario;
-using fault::testing::TempDir;
+using fault::testing::ProcessTempDir;
 
 TEST(FleetSizes, ParsesDistinctSizes) {
   EXPECT_EQ(ParseFleetSizes("1,2,3"), (std::vector<int>{1, 2, 3}));
@@ -37,7 +37,7 @@ TEST(BankRun, OneFaultFreeSubRunPerFleetSize) {
   EXPECT_EQ(member.scenario.fleet.starts.size(), 2u);
   EXPECT_FALSE(member.scenario.faults.Any());
 
-  const std::string dir = (TempDir() / "bank").string();
+  const std::string dir = (ProcessTempDir() / "bank").string();
   TrainOptions options;
   options.progress = false;
   const auto outcomes = TrainBank(cfg, {1, 3}, "", dir, options);

@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <array>
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/temp_dir.h"
 #include "sert/agents/learner.h"
 #include "sert/world/env.h"
 #include "sert/world/world.h"
@@ -49,21 +49,6 @@ inline std::shared_ptr<agents::Learner> FixedLearner(const world::World& w, uint
   return agents::MakeLearner(SmallLearner(algo), replay::ReplayConfig{}, w, seed, 1);
 }
 
-inline std::filesystem::path TempDir() {
-  struct Owned {
-    std::filesystem::path dir;
-    Owned()
-        : dir(std::filesystem::path(::testing::TempDir()) /
-              fmt::format("sert_fault_test_{}", ::getpid())) {
-      std::filesystem::create_directories(dir);
-    }
-    ~Owned() {
-      std::error_code ec;
-      std::filesystem::remove_all(dir, ec);
-    }
-  };
-  static const Owned owned;
-  return owned.dir;
-}
+using testutil::ProcessTempDir;
 
 }  // namespace sert::fault::testing

@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdint>
@@ -15,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/temp_dir.h"
 #include "sert/core/atomic_file.h"
 #include "sert/core/config.h"
 #include "sert/core/rng.h"
@@ -41,28 +41,12 @@ inline constexpr uint8_t kObs = static_cast<uint8_t>(Cell::kObstacle);
 
 inline Pos P(int row, int col) { return {static_cast<int16_t>(row), static_cast<int16_t>(col)}; }
 
-// A fresh folder for this test process's files, removed at exit.
-inline std::filesystem::path TempDir() {
-  struct Owned {
-    std::filesystem::path dir;
-    Owned()
-        : dir(std::filesystem::path(::testing::TempDir()) /
-              fmt::format("sert_world_test_{}", ::getpid())) {
-      std::filesystem::create_directories(dir);
-    }
-    ~Owned() {
-      std::error_code ec;
-      std::filesystem::remove_all(dir, ec);
-    }
-  };
-  static const Owned owned;
-  return owned.dir;
-}
+using testutil::ProcessTempDir;
 
-// Writes `text` to a new file under TempDir() and returns its path.
+// Writes `text` to a new file under ProcessTempDir() and returns its path.
 inline std::string WriteTemp(std::string_view stem, std::string_view text) {
   static int counter = 0;
-  const auto path = TempDir() / fmt::format("{}_{}.txt", stem, counter++);
+  const auto path = ProcessTempDir() / fmt::format("{}_{}.txt", stem, counter++);
   WriteFileAtomic(path, text);
   return path.string();
 }

@@ -2,11 +2,12 @@
 // [learner], [replay] and [train]. One schema, read once, validated, then const; the
 // resolved config is saved in every run directory. Parameters of [train]:
 //   episodes = 3000 (paper §5.1), seed = 0, threads = 2 (results do not depend on it),
-//   checkpoint_every = 250 episodes, log_every = 0 (no console log; the CSV always)
+//   checkpoint_every = 250 episodes
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "sert/agents/learner_config.h"
 #include "sert/core/config.h"
@@ -46,5 +47,10 @@ struct RunConfig {
     v.Table("train", train);
   }
 };
+
+// The run config of a built-in scenario preset (world/presets.h) with a learner preset
+// (agents/learner_presets.h) filled in under it: what `sert train --preset P --learner-preset
+// L` trains when no other key is given. An unknown name is an InputError.
+RunConfig PresetRunConfig(std::string_view scenario_preset, std::string_view learner_preset);
 
 }  // namespace sert::train
