@@ -65,7 +65,7 @@ void PrintOutcome(const experiments::ExperimentOutcome& o, const std::string& ou
              o.runs_skipped + o.runs_new, o.runs_total, o.runs_new, o.runs_diverged);
   fmt::print("  wall time           {:.1f} s\n", o.wall_s);
   fmt::print("  wrote               {}/report.md, results.csv, summary.json{}\n", out_dir,
-             o.plot_error.empty() ? ", plots" : "");
+             o.plots_written ? ", plots" : "");
   if (!o.plot_error.empty()) {
     throw std::runtime_error("results written, but the plots failed: " + o.plot_error);
   }

@@ -23,6 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 const std::string kSert = SERT_BINARY_DIR "/apps/sert/sert";
@@ -66,6 +67,7 @@ TEST_P(QuickExperiment, WritesEveryFileWithFiniteNumbers) {
   const Result r =
       RunSert("experiment run " + GetParam() + " --quick --out '" + out + "'", tmp.Sub(""));
   ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_THAT(r.out, HasSubstr("summary.json, plots\n"));
   const ExperimentSpec& spec = FindSpec(GetParam());
   for (const char* f : {"experiment.json", "results.csv", "summary.json", "report.md",
                         "learning_curves.csv", "coverage_curves.csv"}) {
@@ -98,6 +100,8 @@ TEST_P(QuickExperiment, WritesEveryFileWithFiniteNumbers) {
       "experiment run " + GetParam() + " --quick --no-plots --out '" + out + "'", tmp.Sub(""));
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_THAT(again.out, HasSubstr("(0 new"));
+  EXPECT_THAT(again.out, HasSubstr("summary.json\n"));  // --no-plots: no plots claimed
+  EXPECT_THAT(again.out, Not(HasSubstr("plots\n")));
 }
 
 std::vector<std::string> SpecNames() {

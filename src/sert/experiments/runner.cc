@@ -111,6 +111,7 @@ void Finish(const ExperimentSpec& spec, const Size& size, const std::vector<RunK
     ctx.plot_error = "not asked for (--no-plots)";
   }
   outcome.plot_error = plots ? ctx.plot_error : "";
+  outcome.plots_written = plots && ctx.plot_error.empty();
   WriteFileAtomic(fs::path(out_dir) / "report.md", ReportMarkdown(spec, summary, ctx));
 }
 

@@ -43,6 +43,7 @@ struct ExperimentOutcome {
   bool complete = false;  // every run of the shard finished
   double wall_s = 0;
   std::string plot_error;  // "" when the plots were made (or not asked for)
+  bool plots_written = false;  // the plots were asked for and made
 };
 
 ExperimentOutcome RunExperiment(const ExperimentSpec& spec, const RunOptions& options,
