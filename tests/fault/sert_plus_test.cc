@@ -3,6 +3,7 @@
 // UAV's own network on the UGV's view, the prediction counts, and the stale mode.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <set>
 #include <string>
@@ -214,6 +215,51 @@ class ScriptedLearner final : public agents::Learner {
   QRow heard_;
   QRow lost_;
 };
+
+// A UAV out of contact from the first step has never been heard: the UGV has no position to
+// shadow it from, so it makes no prediction and leaves the UAV's slot out of Q_int until the
+// first exchange (before the fix: a check failure, and a view centred off the grid).
+TEST(SertPlus, AUavLostBeforeTheUgvFirstHearsItIsLeftOutUntilHeard) {
+  world::ScenarioConfig cfg = OpenScenario(5, 5, {{0, 0}, {4, 4}});
+  cfg.faults.comm_loss.push_back({.uav = 1, .start_step = 0, .end_step = 3});
+  auto w = world::World::Make(cfg);
+  auto learner = FixedLearner(*w, 13);
+  FaultTolerantPolicy policy(learner, {}, ExecutionMode::kPlus, "sert-dqn+");
+  world::Env env(w);
+  env.Reset(3);
+  policy.BeginEpisode(env, 0);
+  const uint8_t returning[2] = {0, 0};
+  bool predicted_after_contact = false;
+  for (int t = 0; t < 12 && !env.done(); ++t) {
+    const bool never_heard = t < 3;
+    if (never_heard) {
+      ASSERT_FALSE(env.UgvHears(1)) << "step " << t;
+      ASSERT_FALSE(env.UgvBelievedPos(1).Valid()) << "step " << t;
+    }
+    env.Choose(0, policy.Act(env, 0));
+    // Q_int as the UGV computes it for UAV 0 with UAV 1's slot left out: w_0 Q_0 alone.
+    if (never_heard) {
+      world::LocalScratch s0;
+      const LocalView v0 = world::MakeLocalView(env, 0, world::ObsKind::kLocal, s0);
+      const QRow q0 = QOf(*learner, 0, v0);
+      const QRow& got = policy.q_int_last(0);
+      // q_int = w_0 * Q_0(a): the same sign pattern and ratios for every a.
+      for (int a = 1; a < world::kNumMoves; ++a) {
+        EXPECT_NEAR(got[static_cast<size_t>(a)] * q0[0], got[0] * q0[static_cast<size_t>(a)],
+                    1e-5f * (1 + std::abs(got[0] * q0[static_cast<size_t>(a)])))
+            << "step " << t << " move " << a;
+      }
+    }
+    env.Choose(1, policy.Act(env, 1));
+    policy.BeforeStep(env, returning);
+    if (never_heard) EXPECT_FALSE(env.PredictedPos(1).Valid()) << "step " << t;
+    env.Step();
+    policy.EndStep(env);
+    predicted_after_contact |= env.PredictedPos(1).Valid();
+  }
+  EXPECT_TRUE(env.UgvHears(1) || env.done());
+  EXPECT_FALSE(predicted_after_contact);  // heard from step 3 on: nothing left to predict
+}
 
 TEST(SertPlus, TheLostUavRulesNIsTheNumberOfSurvivors) {
   // Three UAVs, no policy bank: UAV 2 fails after step 1, so the survivors keep the 3-UAV

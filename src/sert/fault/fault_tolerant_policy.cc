@@ -84,10 +84,13 @@ void FaultTolerantPolicy::Broadcast(const Env& env) {
   for (int s = 0; s < fleet; ++s) {
     const auto k = static_cast<size_t>(s);
     const int i = assign_.uav_of_slot[k];
-    slot_active_[k] = i >= 0 ? 1 : 0;
+    const bool heard = i >= 0 && env.UgvHears(i);
     positions_[k] = i >= 0 ? env.UgvBelievedPos(i) : world::kNoPos;
-    if (i < 0) continue;
-    if (env.UgvHears(i)) {
+    // A UAV lost since before the UGV first heard it has no position to shadow from: its slot
+    // stays out of Q_int (as a failed one's) until the UGV hears it.
+    slot_active_[k] = heard || positions_[k].Valid() ? 1 : 0;
+    if (slot_active_[k] == 0) continue;
+    if (heard) {
       views_[static_cast<size_t>(count)] =
           world::MakeLocalView(env, i, kind_, scratch_[static_cast<size_t>(count)]);
       legal_[k] = assign_.learner->ActionMask(views_[static_cast<size_t>(count)], env.LegalMask(i));
@@ -150,6 +153,7 @@ Move FaultTolerantPolicy::Act(const Env& env, int uav) {
 
 LocalView FaultTolerantPolicy::ShadowView(const Env& env, int uav,
                                           world::LocalScratch& scratch) const {
+  SERT_CHECK(env.UgvBelievedPos(uav).Valid());  // a view needs a position to centre on
   LocalView v;
   v.rows = env.rows();
   v.cols = env.cols();
