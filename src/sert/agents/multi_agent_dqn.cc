@@ -1,8 +1,6 @@
 // SERT-DQN, MADQN, QMIX and VDN as one learner family (see multi_agent_dqn.h).
 #include "sert/agents/multi_agent_dqn.h"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,14 +10,12 @@
 #include "sert/agents/batch_sampling.h"
 #include "sert/agents/joint_update.h"
 #include "sert/agents/joint_values.h"
-#include "sert/agents/learner_io.h"
+#include "sert/agents/learner_checkpoint.h"
 #include "sert/agents/learner_parts.h"
 #include "sert/agents/primary_networks.h"
 #include "sert/agents/primary_update.h"
 #include "sert/agents/sert_intermediate.h"
 #include "sert/core/error.h"
-#include "sert/core/safetensors.h"
-#include "sert/nn/param_io.h"
 
 namespace sert::agents {
 
@@ -158,127 +154,31 @@ class MultiAgentDqn final : public Learner {
     return Step(store, nullptr, /*demo_only=*/true);
   }
 
-  void InitPrimaryFrom(const std::string& path) override {
-    const SafetensorsFile file = ReadSafetensors(path);
-    const auto it = file.metadata.find("shared_network");
-    const bool shared = it != file.metadata.end() && it->second == "1";
-    if (shared != nets_.shared()) {
-      ThrowInput("{}: its primary networks are {}, this learner's are {}", path,
-                 shared ? "one shared network" : "per UAV",
-                 nets_.shared() ? "one shared network" : "per UAV");
-    }
-    for (int k = 0; k < nets_.count(); ++k)
-      nn::CopyParams(file, nets_.Prefix(k), path, *nets_.net(k).online_store);
-    nets_.HardSyncTargets();
-  }
+  void InitPrimaryFrom(const std::string& path) override { InitPrimaryFromFile(path, nets_); }
 
-  // ---- persistence ----
+  // ---- persistence (learner_checkpoint.h) ----
   void SaveModel(const std::string& path,
                  const std::map<std::string, std::string>& metadata) const override {
-    SafetensorsFile file;
-    file.metadata = metadata;
-    AddShapeMetadata(Shape(), file);
-    for (int k = 0; k < nets_.count(); ++k)
-      nn::AppendParams(*nets_.net(k).online_store, false, nets_.Prefix(k), file);
-    if (const MixerBundle* m = Mixer(); m != nullptr && m->has_params())
-      nn::AppendParams(*m->store, false, "mixer.", file);
-    WriteSafetensors(path, file);
+    SaveModelFile(path, metadata, Shape(), nets_, Mixer());
   }
 
   std::map<std::string, std::string> LoadModel(const std::string& path) override {
-    const SafetensorsFile file = ReadSafetensors(path);
-    CheckShapeMetadata(Shape(), file, path);
-    for (int k = 0; k < nets_.count(); ++k)
-      nn::CopyParams(file, nets_.Prefix(k), path, *nets_.net(k).online_store);
-    nets_.HardSyncTargets();
-    if (MixerBundle* m = Mixer(); m != nullptr && m->has_params()) {
-      nn::CopyParams(file, "mixer.", path, *m->store);
-      nn::HardUpdate(*m->store, *m->target_store);
-      if (sert_) sert_->SyncCopies();
-    }
-    return file.metadata;
+    auto metadata = LoadModelFile(path, Shape(), nets_, Mixer());
+    if (sert_) sert_->SyncCopies();
+    return metadata;
   }
 
   void SaveState(const std::string& path) const override {
-    SafetensorsFile file;
-    AddShapeMetadata(Shape(), file);
-    file.metadata["train_steps"] = std::to_string(train_steps_);
-    file.metadata["int_rng"] = RngString(sampler_.joint_rng());
-    for (int i = 0; i < n_; ++i)
-      file.metadata[fmt::format("uav{}.rng", i)] = RngString(sampler_.uav_rng(i));
-    for (int k = 0; k < nets_.count(); ++k) {
-      const QNetwork& net = nets_.net(k);
-      const std::string p = nets_.Prefix(k);
-      nn::AppendParams(*net.online_store, false, p, file);
-      nn::AppendParams(*net.target_store, false, p + "target.", file);
-      AppendAdam(net.adam, p + "adam.", file);
-    }
-    if (const MixerBundle* m = Mixer(); m != nullptr && m->has_params()) {
-      nn::AppendParams(*m->store, false, "mixer.", file);
-      nn::AppendParams(*m->target_store, false, "mixer.target.", file);
-      if (m->adam) AppendAdam(*m->adam, "mixer.adam.", file);
-    }
-    for (int k = 0; k < sampler_.num_priority_sets(); ++k) {
-      std::vector<float> abs_td;
-      std::vector<int64_t> counters;
-      sampler_.priorities(k).Save(abs_td, counters);
-      const std::string p = fmt::format("priorities{}.", k);
-      file.tensors[p + "abs_td"] =
-          SafetensorsTensor::FromF32({static_cast<int64_t>(abs_td.size())}, abs_td);
-      file.metadata[p + "synced"] = std::to_string(counters[0]);
-      file.metadata[p + "max_bits"] = std::to_string(counters[1]);
-    }
-    WriteSafetensors(path, file);
+    SaveStateFile(path, Shape(), train_steps_, nets_, Mixer(), sampler_);
   }
 
   void LoadState(const std::string& path) override {
-    const SafetensorsFile file = ReadSafetensors(path);
-    CheckShapeMetadata(Shape(), file, path);
-    train_steps_ = MetaInt(file, "train_steps", path, 0, int64_t{1} << 62);
-    sampler_.joint_rng().SetState(ParseRng(Meta(file, "int_rng", path), path));
-    for (int i = 0; i < n_; ++i) {
-      sampler_.uav_rng(i).SetState(ParseRng(Meta(file, fmt::format("uav{}.rng", i), path), path));
-    }
-    for (int k = 0; k < nets_.count(); ++k) {
-      QNetwork& net = nets_.net(k);
-      const std::string p = nets_.Prefix(k);
-      nn::CopyParams(file, p, path, *net.online_store);
-      nn::CopyParams(file, p + "target.", path, *net.target_store);
-      LoadAdam(file, p + "adam.", path, net.adam);
-    }
-    if (MixerBundle* m = Mixer(); m != nullptr && m->has_params()) {
-      nn::CopyParams(file, "mixer.", path, *m->store);
-      nn::CopyParams(file, "mixer.target.", path, *m->target_store);
-      if (m->adam) LoadAdam(file, "mixer.adam.", path, *m->adam);
-      if (sert_) sert_->SyncCopies();
-    }
-    // Priorities need their store: kept until the first training step binds it.
-    pending_priorities_.clear();
-    if (rcfg_.KeepsPriorities()) {
-      for (int k = 0; k < nets_.count(); ++k) {
-        const std::string p = fmt::format("priorities{}.", k);
-        const auto it = file.tensors.find(p + "abs_td");
-        if (it == file.tensors.end() || it->second.dtype != DType::kF32) {
-          ThrowInput("{}: replay priorities '{}abs_td' are missing", path, p);
-        }
-        PendingPriorities pp;
-        pp.abs_td = it->second.ToF32();
-        pp.counters = {MetaInt(file, p + "synced", path, 0, int64_t{1} << 62),
-                       MetaInt(file, p + "max_bits", path, std::numeric_limits<int32_t>::min(),
-                               std::numeric_limits<int32_t>::max())};
-        pp.source = path;
-        pending_priorities_.push_back(std::move(pp));
-      }
-    }
+    train_steps_ = LoadStateFile(path, Shape(), nets_, Mixer(), sampler_, rcfg_.KeepsPriorities(),
+                                 pending_priorities_);
+    if (sert_) sert_->SyncCopies();
   }
 
  private:
-  struct PendingPriorities {
-    std::vector<float> abs_td;
-    std::vector<int64_t> counters;
-    std::string source;
-  };
-
   // MADQN learns from each UAV's own replay only, whatever the config's sampler says.
   static replay::ReplayConfig EffectiveReplay(const LearnerConfig& cfg, replay::ReplayConfig r) {
     if (cfg.algo == "madqn") r.sampler = "independent";
