@@ -10,6 +10,9 @@ option(SERT_WERROR "Treat warnings in project code as errors" OFF)
 option(SERT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SERT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SERT_FUZZ "Build the libFuzzer targets (clang; the asan preset turns it on)" OFF)
+option(SERT_PCH "Precompile the heavy library headers once per target" ON)
+set(SERT_TEST_COMPILE_OPTIONS "" CACHE STRING
+    "Extra compile options of the test suites only (the asan preset: -O0)")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
@@ -23,6 +26,18 @@ set(SERT_ARCH "x86-64-v3" CACHE STRING "Target architecture for -march (empty: c
 if(SERT_ARCH)
   add_compile_options(-march=${SERT_ARCH})
 endif()
+
+# Precompiled headers (SERT_PCH): the standard library, Eigen, fmt and nlohmann-json are
+# parsed once per target instead of once per file; they were about half of a test file's
+# compile time. No project file defines a macro that these headers read.
+set(SERT_PCH_HEADERS <algorithm> <array> <cstdint> <functional> <map> <memory> <optional>
+    <string> <string_view> <unordered_map> <utility> <vector> <Eigen/Dense> <fmt/format.h>
+    <nlohmann/json.hpp>)
+function(sert_precompile target)
+  if(SERT_PCH)
+    target_precompile_headers(${target} PRIVATE ${SERT_PCH_HEADERS} ${ARGN})
+  endif()
+endfunction()
 
 # Warnings apply to project targets only (dependencies are SYSTEM includes).
 add_library(sert_warnings INTERFACE)

@@ -13,6 +13,8 @@ function(sert_test_suite folder label)
   add_executable(${target} ${srcs})
   target_link_libraries(${target} PRIVATE ${S_DEPS} GTest::gtest GTest::gtest_main GTest::gmock sert_warnings)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # common/ helpers
+  target_compile_options(${target} PRIVATE ${SERT_TEST_COMPILE_OPTIONS})
+  sert_precompile(${target} <gtest/gtest.h> <gmock/gmock.h>)
   target_compile_definitions(${target} PRIVATE
     SERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SERT_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps"
