@@ -1,10 +1,14 @@
-// `sert render --run RUN_DIR --seed S --out FILE.png|.svg`: the path picture of one episode
-// of a trained run (paper Fig. 5, 6, 15-17): the grid, the obstacles, each UAV's path in its
-// own colour with its start (circle) and end (square), comm-loss stretches dashed and a
-// failure marked with a cross. The episode is episode --episode (default 0) of
-// `sert eval --run RUN_DIR --seed S`, on the run's own scenario with any --set overrides
-// (e.g. a fault schedule); `--algo sert-dqn+` flies a SERT-DQN run fault-tolerantly. The
-// recorded path is kept beside the picture as FILE.json.
+// `sert render (--run RUN_DIR | --planner NAME ...) --seed S [--out FILE.png|.svg]
+// [--html FILE.html]`: one episode drawn. --out is the path picture of paper Fig. 5, 6 and
+// 15-17: the grid, the obstacles, each UAV's path in its own colour with its start (circle)
+// and end (square), comm-loss stretches dashed and a failure marked with a cross; the
+// recorded path is kept beside it as FILE.json. --html is the episode viewer (issue 17;
+// viz/viewer_page.h): a self-contained page that steps through the same episode.
+// With --run the episode is episode --episode (default 0) of `sert eval --run RUN_DIR
+// --seed S`, on the run's own scenario with any --set overrides (e.g. a fault schedule);
+// `--algo sert-dqn+` flies a SERT-DQN run fault-tolerantly. With --planner it is episode
+// --episode of `sert simulate --planner NAME --seed S` on the scenario of --preset,
+// --scenario, --map and --set, as that command's --trace records it.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,18 +18,21 @@
 #include <vector>
 
 #include "commands.h"
-#include "sert/core/run_lock.h"
-#include "sert/core/text.h"
 #include "scenario_loading.h"
 #include "sert/core/atomic_file.h"
 #include "sert/core/config.h"
 #include "sert/core/error.h"
+#include "sert/core/run_lock.h"
+#include "sert/core/text.h"
 #include "sert/experiments/algorithms.h"
 #include "sert/experiments/path_record.h"
 #include "sert/experiments/plotting.h"
+#include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
 #include "sert/train/policy_bank_run.h"
 #include "sert/train/trainer.h"
+#include "sert/viz/trace_episode.h"
+#include "sert/viz/viewer_page.h"
 
 namespace sert::cli {
 
@@ -35,21 +42,46 @@ namespace fs = std::filesystem;
 
 struct RenderArgs {
   std::string run_dir;
+  std::string planner;
+  std::string plan_file;
+  ScenarioArgs scenario;  // --set applies to the run's scenario too
   std::string seed = "1";
   int episode = 0;
   std::string algo;
-  std::vector<std::string> overrides;
   std::string out_file;
+  std::string html_file;
 };
 
-void Render(const RenderArgs& args) {
-  const fs::path out(args.out_file);
-  const std::string ext = out.extension().string();
-  if (ext != ".png" && ext != ".svg") {
-    ThrowInput("--out {}: expected a .png or .svg file", Printable(args.out_file));
+// Both recorders of the episode: the path picture's and the viewer's trace.
+class BothTraces : public planners::TraceSink {
+ public:
+  BothTraces(planners::TraceSink& a, planners::TraceSink& b) : a_(a), b_(b) {}
+  void OnStep(const world::Env& env) override {
+    a_.OnStep(env);
+    b_.OnStep(env);
   }
-  const uint64_t run_seed = ParseSeed(args.seed, "--seed");
-  CheckOutputFile(out, "--out", {});
+  void OnReturn(const world::Env& env, int uav) override {
+    a_.OnReturn(env, uav);
+    b_.OnReturn(env, uav);
+  }
+
+ private:
+  planners::TraceSink& a_;
+  planners::TraceSink& b_;
+};
+
+struct Rendered {
+  world::EpisodeMetrics metrics;
+  std::string algo;
+  std::string name;  // the run's or scenario's name
+};
+
+Rendered RunTrainedEpisode(const RenderArgs& args, uint64_t seed, planners::TraceSink& trace) {
+  if (!args.scenario.scenario_file.empty() || !args.scenario.preset.empty() ||
+      !args.scenario.map_file.empty()) {
+    ThrowInput("--scenario, --preset and --map go with --planner; a --run flies its own scenario");
+  }
+  if (!args.plan_file.empty()) ThrowInput("--plan goes with --planner plan, not with --run");
   // A bank run's scenario is its largest member's (as sert eval).
   std::string member = args.run_dir;
   if (train::IsBankRun(member)) {
@@ -61,60 +93,122 @@ void Render(const RenderArgs& args) {
   src.source = (fs::path(member) / "config.toml").string();
   src.table = config::ParseTomlFile(src.source);
   src.name = fs::path(args.run_dir).filename().string();
-  for (const std::string& o : args.overrides) config::ApplyOverride(src.table, o);
+  for (const std::string& o : args.scenario.overrides) config::ApplyOverride(src.table, o);
   const LoadedScenario sc = BuildScenario(src, ReadConfig<train::RunConfig>(src).scenario);
-
-  const std::string algo = args.algo.empty() ? run_cfg.learner.algo : args.algo;
-  experiments::AlgoMode mode = experiments::ModeOf(algo);
-  experiments::Evaluator evaluator(mode, args.run_dir, sc.config, *sc.world);
+  Rendered out;
+  out.algo = args.algo.empty() ? run_cfg.learner.algo : args.algo;
+  out.name = src.name;
+  experiments::Evaluator evaluator(experiments::ModeOf(out.algo), args.run_dir, sc.config,
+                                   *sc.world);
   world::Env env(sc.world);
-  experiments::PathRecorder path;
-  const uint64_t seed = planners::EpisodeSeed(run_seed, args.episode);
-  const world::EpisodeMetrics m = evaluator.Run(env, seed, &path).metrics;
-  path.SetMetrics(m);
-  nlohmann::json j = path.ToJson();
-  j["algo"] = algo;
-  j["label"] = fmt::format("{}, seed {}, episode {}", src.name, run_seed, args.episode);
-  fs::path json_file = out;
-  json_file.replace_extension(".json");
-  WriteFileAtomic(json_file, j.dump() + "\n");
+  out.metrics = evaluator.Run(env, seed, &trace).metrics;
+  return out;
+}
 
-  fs::path log = out;
-  log.replace_extension(".log");
-  const std::string err =
-      experiments::RunPlotScript({"--paths", experiments::ShellQuote(json_file.string()), "--out",
-                                  experiments::ShellQuote(out.string())},
-                                 log.string());
-  if (!err.empty()) throw std::runtime_error("the path picture failed: " + err);
-  fs::remove(log);
+Rendered RunPlannerEpisode(const RenderArgs& args, uint64_t seed, planners::TraceSink& trace) {
+  if (!args.algo.empty()) ThrowInput("--algo goes with --run, not with --planner");
+  const LoadedScenario sc = LoadScenario(args.scenario);
+  auto policy = planners::MakePlanner(args.planner, *sc.world, {args.plan_file});
+  world::Env env(sc.world);
+  Rendered out;
+  out.algo = args.planner;
+  out.name = sc.name;
+  out.metrics = planners::RunEpisode(env, *policy, seed, &trace);
+  return out;
+}
+
+void Render(const RenderArgs& args) {
+  if (args.run_dir.empty() == args.planner.empty()) {
+    ThrowInput("give one of --run RUN_DIR (a trained run) and --planner NAME");
+  }
+  if (args.out_file.empty() && args.html_file.empty()) {
+    ThrowInput("give --out FILE.png|.svg (the path picture), --html FILE.html (the viewer) or both");
+  }
+  const fs::path out(args.out_file);
+  if (!args.out_file.empty()) {
+    const std::string ext = out.extension().string();
+    if (ext != ".png" && ext != ".svg") {
+      ThrowInput("--out {}: expected a .png or .svg file", Printable(args.out_file));
+    }
+    CheckOutputFile(out, "--out", {});
+  }
+  if (!args.html_file.empty()) CheckViewerOutput(args.html_file, "--html");
+  const uint64_t run_seed = ParseSeed(args.seed, "--seed");
+  const uint64_t seed = planners::EpisodeSeed(run_seed, args.episode);
+
+  experiments::PathRecorder path;
+  planners::CsvTrace csv;
+  csv.set_episode(args.episode);
+  BothTraces both(path, csv);
+  const Rendered r = args.planner.empty() ? RunTrainedEpisode(args, seed, both)
+                                          : RunPlannerEpisode(args, seed, both);
+  const world::EpisodeMetrics& m = r.metrics;
+  const std::string label = fmt::format("{} on {}, seed {}, episode {}", r.algo, r.name, run_seed,
+                                        args.episode);
+  std::vector<std::string> wrote;
+  if (!args.html_file.empty()) {
+    nlohmann::json page = viz::ReadTraceEpisode(csv.text(), "sert render", args.episode);
+    page["label"] = label;
+    nlohmann::json metrics = nlohmann::json::object();
+    for (const auto& [name, v] : world::ScalarMetrics(m)) metrics[name] = v;
+    page["metrics"] = std::move(metrics);
+    WriteFileAtomic(args.html_file, viz::ViewerPage(page));
+    wrote.push_back(args.html_file);
+  }
+  if (!args.out_file.empty()) {
+    path.SetMetrics(m);
+    nlohmann::json j = path.ToJson();
+    j["algo"] = r.algo;
+    j["label"] = fmt::format("{}, seed {}, episode {}", r.name, run_seed, args.episode);
+    fs::path json_file = out;
+    json_file.replace_extension(".json");
+    WriteFileAtomic(json_file, j.dump() + "\n");
+    fs::path log = out;
+    log.replace_extension(".log");
+    const std::string err = experiments::RunPlotScript(
+        {"--paths", experiments::ShellQuote(json_file.string()), "--out",
+         experiments::ShellQuote(out.string())},
+        log.string());
+    if (!err.empty()) throw std::runtime_error("the path picture failed: " + err);
+    fs::remove(log);
+    wrote.push_back(out.string());
+    wrote.push_back(json_file.string());
+  }
   fmt::print("{}: {} seed {} episode {}: coverage time {:.0f} s, {} overlapped cells{}\n",
-             args.out_file, algo, run_seed, args.episode, m.coverage_time_s, m.overlap_cells,
+             wrote.front(), r.algo, run_seed, args.episode, m.coverage_time_s, m.overlap_cells,
              m.success ? "" : " (not covered)");
-  fmt::print("  wrote {} and {}\n", out.string(), json_file.string());
+  std::string list;
+  for (size_t k = 0; k < wrote.size(); ++k) {
+    list += (k == 0 ? "" : k + 1 == wrote.size() ? " and " : ", ") + wrote[k];
+  }
+  fmt::print("  wrote {}\n", list);
 }
 
 }  // namespace
 
 void AddRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
-  auto* cmd = app.add_subcommand("render", "draw the UAV paths of one episode of a trained run");
+  auto* cmd = app.add_subcommand(
+      "render", "draw one episode of a trained run or a planner (picture and/or HTML viewer)");
   cmd->add_option("--run", args->run_dir,
                   "run directory (sert train, or an experiment's RUN/train)")
-      ->required()
       ->type_name("RUN_DIR");
-  cmd->add_option("--seed", args->seed, "evaluation seed (as sert eval --seed)")
+  std::string names;
+  for (const auto& n : planners::PlannerNames()) names += (names.empty() ? "" : "|") + n;
+  cmd->add_option("--planner", args->planner, "a planner instead of a run: " + names)
+      ->type_name("NAME")
+      ->check(CLI::IsMember(planners::PlannerNames()));
+  cmd->add_option("--plan", args->plan_file, "plan CSV (step,uav,action) for --planner plan")
+      ->type_name("FILE");
+  AddScenarioOptions(*cmd, args->scenario);
+  cmd->add_option("--seed", args->seed, "seed (as sert eval / sert simulate --seed)")
       ->capture_default_str();
   cmd->add_option("--episode", args->episode, "episode of that seed")
       ->capture_default_str()
       ->check(CLI::Range(0, 100'000'000));
-  cmd->add_option("--algo", args->algo, "execution (default: the run's algorithm)");
-  cmd->add_option("--set", args->overrides, "override a scenario key, e.g. a fault schedule")
-      ->type_name("KEY=VALUE")
-      ->expected(1)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  cmd->add_option("--out", args->out_file, "picture file (.png or .svg)")
-      ->required()
-      ->type_name("FILE");
+  cmd->add_option("--algo", args->algo, "execution of a --run (default: the run's algorithm)");
+  cmd->add_option("--out", args->out_file, "path picture (.png or .svg)")->type_name("FILE");
+  cmd->add_option("--html", args->html_file, "episode viewer page (.html)")->type_name("FILE");
   cmd->callback([args] { Render(*args); });
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
 #include <string_view>
 
 namespace sert::cli {
@@ -16,5 +17,9 @@ void AddTrainCommand(CLI::App& app);       // cmd_train.cc
 void AddEvalCommand(CLI::App& app);        // cmd_eval.cc
 void AddExperimentCommand(CLI::App& app);  // cmd_experiment.cc
 void AddRenderCommand(CLI::App& app);      // cmd_render.cc
+void AddViewCommand(CLI::App& app);        // cmd_view.cc
+
+// An .html file `option` may write (cmd_view.cc; sert render --html uses it too).
+void CheckViewerOutput(const std::string& file, const std::string& option);
 
 }  // namespace sert::cli

@@ -36,6 +36,7 @@ int Main(int argc, char** argv) {
   sert::cli::AddMapCommand(app);
   sert::cli::AddExperimentCommand(app);
   sert::cli::AddRenderCommand(app);
+  sert::cli::AddViewCommand(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

@@ -27,3 +27,22 @@ sert_layer(agents DEPS sert_nn sert_replay sert_planners)
 sert_layer(fault DEPS sert_agents)
 sert_layer(train DEPS sert_fault)
 sert_layer(experiments DEPS sert_train)
+# The episode viewer: viewer.html with viewer.css and viewer.js inlined is compiled in
+# (viewer_template.cc, generated; CMake configures again when one of them changes).
+sert_layer(viz DEPS sert_core)
+set(SERT_VIEWER_PAGE ${CMAKE_CURRENT_SOURCE_DIR}/viz/viewer.html)
+set(SERT_VIEWER_PARTS ${SERT_VIEWER_PAGE} ${CMAKE_CURRENT_SOURCE_DIR}/viz/viewer.css
+                      ${CMAKE_CURRENT_SOURCE_DIR}/viz/viewer.js)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SERT_VIEWER_PARTS})
+file(READ ${SERT_VIEWER_PAGE} SERT_VIEWER_HTML)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/viz/viewer.css SERT_VIEWER_CSS)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/viz/viewer.js SERT_VIEWER_JS)
+string(REPLACE "/*SERT_VIEWER_CSS*/" "${SERT_VIEWER_CSS}" SERT_VIEWER_HTML "${SERT_VIEWER_HTML}")
+string(REPLACE "/*SERT_VIEWER_JS*/" "${SERT_VIEWER_JS}" SERT_VIEWER_HTML "${SERT_VIEWER_HTML}")
+if(SERT_VIEWER_HTML MATCHES "\\)SERT_VIEWER_HTML\"")
+  message(FATAL_ERROR "viewer.html must not hold the raw string's end marker")
+endif()
+configure_file(viz/viewer_template.cc.in ${CMAKE_CURRENT_BINARY_DIR}/viz/viewer_template.cc @ONLY)
+target_sources(sert_viz PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viz/viewer_template.cc)
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/viz/viewer_template.cc PROPERTIES
+                            COMPILE_OPTIONS -Wno-overlength-strings)

@@ -150,7 +150,9 @@ TEST_F(SertCli, ScenarioFileWithRelativeMapAndTraceReplay) {
       << err_;
   const auto trace = Lines(Slurp(dir_ / "a/trace.csv"));
   ASSERT_GE(trace.size(), 2u);
-  EXPECT_EQ(trace[0], "episode,step,uav,row,col,action,blocked,reward,connected,covered");
+  EXPECT_EQ(trace[0],
+            "episode,step,uav,row,col,action,blocked,reward,connected,covered,alive,returned,"
+            "overlap,heard,pred_row,pred_col,predicted,reverted,known,layout");
   // The trace's step, uav and action columns are a plan that replays the same episode.
   std::string plan = "step,uav,action\n";
   for (size_t k = 1; k < trace.size(); ++k) {

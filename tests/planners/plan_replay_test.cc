@@ -63,16 +63,20 @@ TEST(PlanReplay, ValidPlanGivesTheTracedTrajectoryAndMetrics) {
   EXPECT_EQ(m.lb_steps, 4);
   EXPECT_DOUBLE_EQ(m.lb_s, 40.0);
   EXPECT_DOUBLE_EQ(m.lb_gap, 0.0);
+  // The columns after `covered`: all alive, none returned, UAV 1's last move an overlap, all
+  // heard, no prediction; no obstacle; the layout on the first row.
   EXPECT_EQ(trace.text(),
-            "episode,step,uav,row,col,action,blocked,reward,connected,covered\n"
-            "0,0,0,0,1,right,0,0,1,4\n"
-            "0,0,1,2,1,left,0,0,1,4\n"
-            "0,1,0,0,2,right,0,0,1,6\n"
-            "0,1,1,2,0,left,0,0,1,6\n"
-            "0,2,0,1,2,down,0,0,1,8\n"
-            "0,2,1,1,0,up,0,0,1,8\n"
-            "0,3,0,1,1,left,0,1,1,9\n"
-            "0,3,1,0,0,up,0,-0.9,1,9\n");
+            "episode,step,uav,row,col,action,blocked,reward,connected,covered,alive,returned,"
+            "overlap,heard,pred_row,pred_col,predicted,reverted,known,layout\n"
+            "0,0,0,0,1,right,0,0,1,4,1,0,0,1,-1,-1,,,,"
+            "rows=3 cols=3 dt=10 cell=200 cover=9 ugv=1:1 starts=0:0;2:2 obstacles=\n"
+            "0,0,1,2,1,left,0,0,1,4,1,0,0,1,-1,-1,,,,\n"
+            "0,1,0,0,2,right,0,0,1,6,1,0,0,1,-1,-1,,,,\n"
+            "0,1,1,2,0,left,0,0,1,6,1,0,0,1,-1,-1,,,,\n"
+            "0,2,0,1,2,down,0,0,1,8,1,0,0,1,-1,-1,,,,\n"
+            "0,2,1,1,0,up,0,0,1,8,1,0,0,1,-1,-1,,,,\n"
+            "0,3,0,1,1,left,0,1,1,9,1,0,0,1,-1,-1,,,,\n"
+            "0,3,1,0,0,up,0,-0.9,1,9,1,0,1,1,-1,-1,,,,\n");
 }
 
 TEST(PlanReplay, ParseErrorsNameFileAndLine) {

@@ -71,6 +71,7 @@ FaultEpisode RunFaultEpisode(world::Env& env, world::Policy& policy, UgvHook* ug
       if (returning[u] != 0 && env.AtUgv(env.pos(i))) {
         env.Retire(i);
         ++fm.uavs_returned;
+        if (trace != nullptr) trace->OnReturn(env, i);
       }
     }
     note_first_fault();

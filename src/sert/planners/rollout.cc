@@ -23,21 +23,6 @@ uint64_t EpisodeSeed(uint64_t run_seed, int episode) {
 
 uint64_t PolicySeed(uint64_t episode_seed) { return DeriveSeed(episode_seed, kPolicyStream); }
 
-CsvTrace::CsvTrace()
-    : text_("episode,step,uav,row,col,action,blocked,reward,connected,covered\n") {}
-
-void CsvTrace::OnStep(const world::Env& env) {
-  const int step = env.step() - 1;
-  for (int i = 0; i < env.num_uavs(); ++i) {
-    const world::UavStep& s = env.last_step(i);
-    if (!s.acted) continue;
-    const world::Pos p = env.pos(i);
-    fmt::format_to(std::back_inserter(text_), "{},{},{},{},{},{},{},{},{},{}\n", episode(), step, i,
-                   p.row, p.col, world::MoveName(s.action), s.blocked ? 1 : 0, s.reward,
-                   env.connected(i) ? 1 : 0, env.covered_count());
-  }
-}
-
 EpisodeMetrics RunEpisode(world::Env& env, world::Policy& policy, uint64_t seed, TraceSink* trace) {
   env.Reset(seed);
   policy.BeginEpisode(env, PolicySeed(seed));

@@ -1,5 +1,6 @@
 // Episode rollouts for any Policy (world/policy.h): the runner of DESIGN.md §1 for planners
-// and learned policies alike, the per-step trace, and the summary over many episodes.
+// and learned policies alike, feeding the per-step trace (trace.h), and the summary over many
+// episodes.
 //
 // One step of a rollout: every alive UAV in index order gets policy.Act and env.Choose (so
 // UAV i sees the targets of UAVs j < i), then env.Step and policy.EndStep. After the episode
@@ -15,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "sert/planners/trace.h"
 #include "sert/world/env.h"
 #include "sert/world/metrics.h"
 #include "sert/world/policy.h"
@@ -25,33 +27,6 @@ using world::EpisodeMetrics;
 
 uint64_t EpisodeSeed(uint64_t run_seed, int episode);
 uint64_t PolicySeed(uint64_t episode_seed);
-
-// Receives every step of a rollout.
-class TraceSink {
- public:
-  virtual ~TraceSink() = default;
-  // The episode index written with the following steps (set by RunEpisodes).
-  void set_episode(int episode) { episode_ = episode; }
-  int episode() const { return episode_; }
-  // Called after each env.Step(); env.step() - 1 is the index of the step just taken.
-  virtual void OnStep(const world::Env& env) = 0;
-
- private:
-  int episode_ = 0;
-};
-
-// CSV trace: `episode,step,uav,row,col,action,blocked,reward,connected,covered`, one row per
-// UAV that acted in a step. row/col are the position after the step, `covered` the covered
-// cells so far (after the step), `step` the 0-based index of the step (as in a plan file).
-class CsvTrace : public TraceSink {
- public:
-  CsvTrace();
-  void OnStep(const world::Env& env) override;
-  const std::string& text() const { return text_; }
-
- private:
-  std::string text_;
-};
 
 // Fills lb_steps, lb_s and lb_gap of `m` for the episode `env` just ran (lower_bound.h).
 void AddLowerBound(const world::Env& env, EpisodeMetrics& m);
