@@ -122,7 +122,8 @@ void Render(const RenderArgs& args) {
     ThrowInput("give one of --run RUN_DIR (a trained run) and --planner NAME");
   }
   if (args.out_file.empty() && args.html_file.empty()) {
-    ThrowInput("give --out FILE.png|.svg (the path picture), --html FILE.html (the viewer) or both");
+    ThrowInput(
+        "give --out FILE.png|.svg (the path picture), --html FILE.html (the viewer) or both");
   }
   const fs::path out(args.out_file);
   if (!args.out_file.empty()) {
@@ -143,8 +144,8 @@ void Render(const RenderArgs& args) {
   const Rendered r = args.planner.empty() ? RunTrainedEpisode(args, seed, both)
                                           : RunPlannerEpisode(args, seed, both);
   const world::EpisodeMetrics& m = r.metrics;
-  const std::string label = fmt::format("{} on {}, seed {}, episode {}", r.algo, r.name, run_seed,
-                                        args.episode);
+  const std::string label =
+      fmt::format("{} on {}, seed {}, episode {}", r.algo, r.name, run_seed, args.episode);
   std::vector<std::string> wrote;
   if (!args.html_file.empty()) {
     nlohmann::json page = viz::ReadTraceEpisode(csv.text(), "sert render", args.episode);
@@ -165,10 +166,10 @@ void Render(const RenderArgs& args) {
     WriteFileAtomic(json_file, j.dump() + "\n");
     fs::path log = out;
     log.replace_extension(".log");
-    const std::string err = experiments::RunPlotScript(
-        {"--paths", experiments::ShellQuote(json_file.string()), "--out",
-         experiments::ShellQuote(out.string())},
-        log.string());
+    const std::string err =
+        experiments::RunPlotScript({"--paths", experiments::ShellQuote(json_file.string()), "--out",
+                                    experiments::ShellQuote(out.string())},
+                                   log.string());
     if (!err.empty()) throw std::runtime_error("the path picture failed: " + err);
     fs::remove(log);
     wrote.push_back(out.string());

@@ -33,8 +33,8 @@ void View(const ViewArgs& args) {
   const std::string csv = ReadFile(args.trace_file);
   nlohmann::json episode = viz::ReadTraceEpisode(csv, args.trace_file, args.episode);
   episode["label"] = args.title.empty()
-                         ? fmt::format("{}, episode {}", fs::path(args.trace_file).filename().string(),
-                                       args.episode)
+                         ? fmt::format("{}, episode {}",
+                                       fs::path(args.trace_file).filename().string(), args.episode)
                          : args.title;
   WriteFileAtomic(args.out_file, viz::ViewerPage(episode));
   const nlohmann::json& s = episode["summary"];

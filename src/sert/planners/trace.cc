@@ -46,8 +46,8 @@ void CsvTrace::OnStep(const world::Env& env) {
     const world::Pos pred = env.PredictedPos(i);
     auto out = std::back_inserter(text_);
     fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{},{},", episode(), step, i, p.row, p.col,
-                   world::MoveName(s.action), s.blocked ? 1 : 0, s.reward,
-                   env.connected(i) ? 1 : 0, env.covered_count(), env.alive(i) ? 1 : 0);
+                   world::MoveName(s.action), s.blocked ? 1 : 0, s.reward, env.connected(i) ? 1 : 0,
+                   env.covered_count(), env.alive(i) ? 1 : 0);
     returned_at_[static_cast<size_t>(i)] = text_.size();
     fmt::format_to(out, "0,{},{},{},{},", s.overlap ? 1 : 0, env.UgvHears(i) ? 1 : 0,
                    pred.Valid() ? pred.row : -1, pred.Valid() ? pred.col : -1);
@@ -83,8 +83,7 @@ void CsvTrace::OnStep(const world::Env& env) {
                      env.cols(), w.dt_s(), w.cell_m(), env.metrics().cells_to_cover,
                      env.ugv_cell().row, env.ugv_cell().col);
       for (size_t u = 0; u < env.starts().size(); ++u) {
-        fmt::format_to(out, "{}{}:{}", u == 0 ? "" : ";", env.starts()[u].row,
-                       env.starts()[u].col);
+        fmt::format_to(out, "{}{}:{}", u == 0 ? "" : ";", env.starts()[u].row, env.starts()[u].col);
       }
       text_ += " obstacles=";
       first = true;

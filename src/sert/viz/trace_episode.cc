@@ -22,12 +22,30 @@ constexpr int64_t kMaxSteps = 10'000'000;
 constexpr int64_t kMaxUavs = 64;
 
 constexpr std::array<std::string_view, 20> kColumns = {
-    "episode", "step",     "uav",      "row",       "col",      "action",   "blocked",
-    "reward",  "connected", "covered", "alive",     "returned", "overlap",  "heard",
-    "pred_row", "pred_col", "predicted", "reverted", "known",   "layout"};
+    "episode",  "step",      "uav",       "row",      "col",      "action",  "blocked",
+    "reward",   "connected", "covered",   "alive",    "returned", "overlap", "heard",
+    "pred_row", "pred_col",  "predicted", "reverted", "known",    "layout"};
 enum Col : size_t {
-  kEpisode, kStep, kUav, kRow, kCol, kAction, kBlocked, kReward, kConnected, kCovered,
-  kAlive, kReturned, kOverlap, kHeard, kPredRow, kPredCol, kPredicted, kReverted, kKnown, kLayout
+  kEpisode,
+  kStep,
+  kUav,
+  kRow,
+  kCol,
+  kAction,
+  kBlocked,
+  kReward,
+  kConnected,
+  kCovered,
+  kAlive,
+  kReturned,
+  kOverlap,
+  kHeard,
+  kPredRow,
+  kPredCol,
+  kPredicted,
+  kReverted,
+  kKnown,
+  kLayout
 };
 
 std::vector<std::string_view> Split(std::string_view line, char sep) {
@@ -35,8 +53,8 @@ std::vector<std::string_view> Split(std::string_view line, char sep) {
   size_t start = 0;
   while (true) {
     const size_t at = line.find(sep, start);
-    out.push_back(line.substr(start, at == std::string_view::npos ? std::string_view::npos
-                                                                   : at - start));
+    out.push_back(
+        line.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start));
     if (at == std::string_view::npos) return out;
     start = at + 1;
   }
@@ -250,8 +268,7 @@ nlohmann::json ReadTraceEpisode(std::string_view csv, const std::string& source,
     u["pd"] = rd.Cells(field(kPredicted), "predicted");
     u["rv"] = rd.Cells(field(kReverted), "reverted");
     nlohmann::json& s = steps.back();
-    s["covered"] =
-        rd.Int(field(kCovered), 0, int64_t{rd.rows} * rd.cols, "covered");
+    s["covered"] = rd.Int(field(kCovered), 0, int64_t{rd.rows} * rd.cols, "covered");
     s["uavs"].push_back(std::move(u));
   }
   if (!have_layout) {
