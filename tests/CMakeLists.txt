@@ -29,6 +29,7 @@ sert_test_suite(agents unit DEPS sert_agents)
 sert_test_suite(fault unit DEPS sert_train)
 sert_test_suite(train unit DEPS sert_train)
 sert_test_suite(cli unit DEPS sert_train)
+sert_test_suite(viz unit DEPS sert_viz sert_planners)
 if(TARGET sert_cli_tests AND TARGET sert)
   add_dependencies(sert_cli_tests sert)  # the CLI tests run the built binary
 endif()
@@ -36,6 +37,20 @@ sert_test_suite(convergence convergence DEPS sert_train)
 sert_test_suite(experiments experiments DEPS sert_experiments)
 if(TARGET sert_experiments_tests AND TARGET sert)
   add_dependencies(sert_experiments_tests sert)  # the --quick runs use the built binary
+endif()
+
+# The episode viewer in a real browser (Debian's chromium, headless): label `browser`, which
+# `make test` runs with the rest; skipped (exit 77) only where chromium is not installed.
+if(TARGET sert)
+  find_program(SERT_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT SERT_PYTHON3)
+    find_program(SERT_PYTHON3 python3)
+  endif()
+  add_test(NAME Browser.ViewerShowsTheTraceAtEveryProbedStep
+           COMMAND ${SERT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_browser_test.py
+                   $<TARGET_FILE:sert> ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  set_tests_properties(Browser.ViewerShowsTheTraceAtEveryProbedStep
+                       PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
 
 # The installed tree (cmake --install) runs on its own, away from the source tree.

@@ -1,0 +1,126 @@
+// `sert view` and `sert render --html` run as a process (issue 17): the page of a planner's
+// episode from `render --planner` holds the same steps as the page `view` makes from
+// `simulate --trace`, and bad input is one line with exit code 2.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+const std::string kSert = SERT_BINARY_DIR "/apps/sert/sert";
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The episode JSON a viewer page embeds.
+nlohmann::json PageData(const std::string& page) {
+  const std::string open = "<script type=\"application/json\" id=\"episode\">";
+  const size_t a = page.find(open);
+  EXPECT_NE(a, std::string::npos);
+  const size_t b = page.find("</script>", a);
+  return nlohmann::json::parse(page.substr(a + open.size(), b - a - open.size()));
+}
+
+class ViewerCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(kSert)) << kSert << " is missing: build the sert target first";
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("sert_viewer_cli_" + std::string(info->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  int Run(const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" + kSert + "' " + args + " >'" +
+                            (dir_ / "stdout").string() + "' 2>'" + (dir_ / "stderr").string() + "'";
+    const int status = std::system(cmd.c_str());
+    out_ = Slurp(dir_ / "stdout");
+    err_ = Slurp(dir_ / "stderr");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void ExpectInputError(const std::string& args, const std::string& fragment) {
+    SCOPED_TRACE(args);
+    EXPECT_EQ(Run(args), 2) << err_;
+    EXPECT_EQ(std::count(err_.begin(), err_.end(), '\n'), 1) << err_;
+    EXPECT_THAT(err_, StartsWith("sert: error: "));
+    EXPECT_THAT(err_, HasSubstr(fragment));
+  }
+
+  fs::path dir_;
+  std::string out_;
+  std::string err_;
+};
+
+TEST_F(ViewerCli, RenderOfAPlannerShowsTheStepsViewShowsFromItsTrace) {
+  const std::string loss = "--set 'faults.comm_loss=[{uav = 1, start_step = 2, end_step = 6}]'";
+  ASSERT_EQ(Run("simulate --preset paper-small --planner greedy --episodes 3 --seed 5 " + loss +
+                " --out s --trace s/trace.csv"),
+            0)
+      << err_;
+  ASSERT_EQ(Run("view s/trace.csv --episode 2 --out v.html"), 0) << err_;
+  EXPECT_THAT(out_, HasSubstr("v.html: episode 2 of s/trace.csv"));
+  ASSERT_EQ(Run("render --planner greedy --preset paper-small --seed 5 --episode 2 " + loss +
+                " --html r.html"),
+            0)
+      << err_;
+  const nlohmann::json v = PageData(Slurp(dir_ / "v.html"));
+  const nlohmann::json r = PageData(Slurp(dir_ / "r.html"));
+  ASSERT_FALSE(v["steps"].empty());
+  EXPECT_EQ(v["steps"], r["steps"]);
+  EXPECT_EQ(v["summary"], r["summary"]);
+  EXPECT_EQ(v["starts"], r["starts"]);
+  EXPECT_EQ(v["obstacles"], r["obstacles"]);
+  EXPECT_EQ(v["label"], "trace.csv, episode 2");
+  EXPECT_EQ(r["label"], "greedy on paper-small, seed 5, episode 2");
+  // render adds the episode's metrics; the steps' figures agree with them.
+  EXPECT_EQ(r["metrics"]["steps"].get<double>(), r["summary"]["steps"].get<double>());
+  EXPECT_EQ(r["metrics"]["overlap_cells"].get<double>(), r["summary"]["overlap"].get<double>());
+  EXPECT_FALSE(v.contains("metrics"));
+  // The comm loss shows in the link column of UAV 1 for steps 2..5.
+  int lost = 0;
+  for (const auto& step : v["steps"]) {
+    for (const auto& u : step["uavs"]) lost += u["cn"].get<int>() == 0 ? 1 : 0;
+  }
+  EXPECT_EQ(lost, std::min(4, static_cast<int>(v["steps"].size()) - 2));
+}
+
+TEST_F(ViewerCli, BadInputIsOneLineAndExitCode2) {
+  ASSERT_EQ(Run("simulate --preset paper-small --planner greedy --episodes 1 --seed 1 --out s "
+                "--trace s/t.csv"),
+            0)
+      << err_;
+  ExpectInputError("view s/t.csv --out page.png", "--out page.png: expected an .html file");
+  ExpectInputError("view missing.csv --out p.html", "missing.csv");
+  ExpectInputError("view s/t.csv --episode 4 --out p.html",
+                   "s/t.csv: no episode 4 (the trace holds 1 episode, 0 to 0)");
+  std::ofstream(dir_ / "old.csv") << "episode,step,uav,row,col,action,blocked,reward,connected,"
+                                     "covered\n0,0,0,0,1,right,0,0,1,4\n";
+  ExpectInputError("view old.csv --out p.html", "old.csv: no column 'alive'");
+  ExpectInputError("render --preset paper-small --html p.html",
+                   "give one of --run RUN_DIR (a trained run) and --planner NAME");
+  ExpectInputError("render --planner greedy --preset paper-small",
+                   "give --out FILE.png|.svg (the path picture), --html FILE.html");
+  ExpectInputError("render --planner greedy --preset paper-small --html p.txt",
+                   "--html p.txt: expected an .html file");
+  ExpectInputError("render --planner greedy --preset paper-small --algo sert-dqn+ --html p.html",
+                   "--algo goes with --run");
+  EXPECT_FALSE(fs::exists(dir_ / "p.html"));
+}
+
+}  // namespace

@@ -1,0 +1,160 @@
+// The episode viewer's data and page (viz/): a trace read back into the viewer JSON equals
+// the episode that wrote it, malformed traces are one-line InputErrors naming file, line and
+// column, and the page embeds the data so that no value can end its script.
+#include "sert/viz/trace_episode.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+#include "planners/test_util.h"
+#include "sert/core/error.h"
+#include "sert/planners/greedy.h"
+#include "sert/planners/rollout.h"
+#include "sert/viz/viewer_page.h"
+#include "sert/world/env.h"
+
+namespace sert::viz {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+struct Traced {
+  planners::CsvTrace trace;
+  std::vector<world::EpisodeMetrics> metrics;
+  std::vector<std::array<int, 2>> starts;  // of the last episode
+};
+
+// Two greedy episodes of paper-large with a comm loss and a failure.
+Traced TwoEpisodes() {
+  world::ScenarioConfig cfg = planners::test::PresetConfig("paper-large");
+  cfg.faults.comm_loss.push_back({.uav = 2, .start_step = 3, .end_step = 9});
+  cfg.faults.failure.push_back({.uav = 4, .at_step = 6, .after_cells = -1});
+  world::Env env(world::World::Make(cfg));
+  planners::GreedyPolicy greedy;
+  Traced t;
+  t.metrics = planners::RunEpisodes(env, greedy, 4, 2, &t.trace);
+  for (const world::Pos p : env.starts()) t.starts.push_back({p.row, p.col});
+  return t;
+}
+
+TEST(TraceEpisode, ReadsBackTheEpisodeThatWroteIt) {
+  const Traced t = TwoEpisodes();
+  const nlohmann::json j = ReadTraceEpisode(t.trace.text(), "t.csv", 1);
+  const world::EpisodeMetrics& m = t.metrics[1];
+  EXPECT_EQ(j["rows"], 15);
+  EXPECT_EQ(j["cols"], 15);
+  EXPECT_DOUBLE_EQ(j["dt_s"].get<double>(), 10.0);
+  EXPECT_EQ(j["to_cover"], m.cells_to_cover);
+  EXPECT_EQ(j["num_uavs"], 5);
+  using Cells = std::vector<std::array<int, 2>>;
+  EXPECT_EQ(j["starts"].get<Cells>(), t.starts);
+  EXPECT_EQ(j["obstacles"].size(), 5u);
+  ASSERT_EQ(j["steps"].size(), static_cast<size_t>(m.steps));
+  const nlohmann::json& s = j["summary"];
+  EXPECT_EQ(s["steps"], m.steps);
+  EXPECT_DOUBLE_EQ(s["time_s"].get<double>(), m.steps * 10.0);
+  EXPECT_EQ(s["covered"].get<int>(), j["steps"].back()["covered"].get<int>());
+  EXPECT_EQ(s["success"].get<bool>(), m.success);
+  EXPECT_EQ(s["overlap"], m.overlap_cells);
+  EXPECT_EQ(s["collisions"], m.collisions_uav + m.collisions_obstacle);
+  // The return: the float rewards summed in double, against the env's double sum.
+  EXPECT_NEAR(s["return"].get<double>(), m.joint_return, 1e-4);
+  ASSERT_EQ(s["failures"].size(), 1u);
+  EXPECT_EQ(s["failures"][0]["uav"], 4);
+  EXPECT_EQ(s["uav_steps_unheard"], m.steps_disconnected[2]);
+  // Every step lists the UAVs that acted: five until UAV 4 fails, then four.
+  for (size_t k = 0; k < j["steps"].size(); ++k) {
+    const size_t acting = j["steps"][k]["uavs"].size();
+    EXPECT_EQ(acting, k <= s["failures"][0]["step"].get<size_t>() ? 5u : 4u) << "step " << k;
+  }
+  // Episode 0 is there too, with its own layout.
+  EXPECT_EQ(ReadTraceEpisode(t.trace.text(), "t.csv", 0)["steps"].size(),
+            static_cast<size_t>(t.metrics[0].steps));
+  const TraceEpisodes e = ListTraceEpisodes(t.trace.text());
+  EXPECT_EQ(e.count, 2);
+  EXPECT_EQ(e.first, 0);
+  EXPECT_EQ(e.last, 1);
+}
+
+TEST(TraceEpisode, MalformedTracesNameFileLineAndColumn) {
+  const std::string text = TwoEpisodes().trace.text();
+  EXPECT_THAT(ErrorOf([&] { ReadTraceEpisode(text, "t.csv", 2); }),
+              HasSubstr("t.csv: no episode 2 (the trace holds 2 episodes, 0 to 1)"));
+  // A trace written before the viewer's columns.
+  EXPECT_THAT(ErrorOf([&] {
+                ReadTraceEpisode(
+                    "episode,step,uav,row,col,action,blocked,reward,connected,covered\n"
+                    "0,0,0,0,1,right,0,0,1,4\n",
+                    "old.csv", 0);
+              }),
+              HasSubstr("old.csv: no column 'alive'"));
+  EXPECT_THAT(ErrorOf([&] { ReadTraceEpisode("", "empty.csv", 0); }),
+              HasSubstr("empty.csv: no column 'episode'"));
+  // Line 3 (the second row) with a row off the grid, a broken cell list, a short row.
+  auto with_line3 = [&](const std::function<std::string(std::string)>& edit) {
+    const size_t a = text.find('\n', text.find('\n') + 1) + 1;
+    const size_t b = text.find('\n', a);
+    return text.substr(0, a) + edit(text.substr(a, b - a)) + text.substr(b);
+  };
+  auto set_field = [](std::string line, size_t field, const std::string& value) {
+    size_t at = 0;
+    for (size_t k = 0; k < field; ++k) at = line.find(',', at) + 1;
+    const size_t end = line.find(',', at);
+    return line.replace(at, end - at, value);
+  };
+  EXPECT_THAT(ErrorOf([&] {
+                ReadTraceEpisode(with_line3([&](std::string l) { return set_field(l, 3, "15"); }),
+                                 "t.csv", 0);
+              }),
+              HasSubstr("t.csv:3: row = '15' is not an integer in [0, 14]"));
+  EXPECT_THAT(ErrorOf([&] {
+                ReadTraceEpisode(with_line3([&](std::string l) { return set_field(l, 16, "3-4"); }),
+                                 "t.csv", 0);
+              }),
+              HasSubstr("t.csv:3: predicted = '3-4' is not a cell row:col"));
+  EXPECT_THAT(ErrorOf([&] {
+                ReadTraceEpisode(with_line3([](std::string l) { return l.substr(0, 9); }), "t.csv",
+                                 0);
+              }),
+              HasSubstr("t.csv:3: row: "));
+}
+
+TEST(ViewerPage, EmbedsTheEpisodeSoThatNoValueEndsTheScript) {
+  nlohmann::json j = ReadTraceEpisode(TwoEpisodes().trace.text(), "t.csv", 0);
+  const std::string page0 = ViewerPage(j);
+  j["label"] = "</script><script>alert(1)</script>";
+  const std::string page = ViewerPage(j);
+  EXPECT_EQ(page.find("__SERT_EPISODE_JSON__"), std::string::npos);
+  EXPECT_THAT(page, HasSubstr("\\u003c/script>\\u003cscript>alert(1)\\u003c/script>"));
+  auto count = [](const std::string& s, const std::string& what) {
+    size_t n = 0;
+    for (size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(page, "</script>"), count(page0, "</script>"));
+  EXPECT_EQ(count(page, "</script>"), 2u);  // the data's and the code's
+  // Self-contained: no file or address is fetched.
+  EXPECT_EQ(count(page, " src="), 0u);
+  EXPECT_EQ(count(page, "<link"), 0u);
+  EXPECT_EQ(count(page, "https://"), 0u);
+  EXPECT_EQ(count(page, "@import"), 0u);
+  // The style and the script are inlined from viewer.css and viewer.js.
+  EXPECT_EQ(count(page, "/*SERT_VIEWER_CSS*/") + count(page, "/*SERT_VIEWER_JS*/"), 0u);
+  EXPECT_THAT(page, HasSubstr("function seek(to)"));
+  EXPECT_THAT(page, HasSubstr("grid-template-columns"));
+}
+
+}  // namespace
+}  // namespace sert::viz
