@@ -232,13 +232,15 @@
   }
 
   // ---- the timeline: each UAV's link state per step; click to seek
-  const TW = 4, tl = $('timeline'), TL = 26;
-  tl.setAttribute('viewBox', `${-TL} 0 ${S * TW + TL + 2} ${N * 7 + 4}`);
+  const TW = 4, tl = $('timeline');
+  tl.setAttribute('viewBox', `0 0 ${Math.max(S, 1) * TW} ${N * 7 + 1}`);
   tl.setAttribute('preserveAspectRatio', 'none');
-  tl.style.height = `${N * 14 + 8}px`;
+  tl.style.height = `${N * 12 + 2}px`;
   for (let i = 0; i < N; i++) {
-    el('text', {x: -2, y: i * 7 + 6, 'font-size': 5, 'text-anchor': 'end', fill: colour(i)}, tl)
-      .textContent = `UAV ${i + 1}`;
+    const label = document.createElement('span');
+    label.style.color = colour(i);
+    label.textContent = `UAV ${i + 1}`;
+    $('timeline-labels').appendChild(label);
   }
   D.steps.forEach((step, s) => {
     for (const u of step.uavs) {
@@ -246,11 +248,10 @@
       el('rect', {x: s * TW, y: u.uav * 7 + 1, width: TW - 0.4, height: 5, fill}, tl);
     }
   });
-  const cursor = el('rect', {x: 0, y: 0, width: 1, height: N * 7 + 4, fill: '#111'}, tl);
+  const cursor = el('rect', {x: 0, y: 0, width: 1, height: N * 7 + 1, fill: '#111'}, tl);
   tl.addEventListener('click', (e) => {
     const box = tl.getBoundingClientRect();
-    const x = (e.clientX - box.left) / box.width * (S * TW + TL + 2) - TL;
-    seek(Math.floor(x / TW) + 1);
+    seek(Math.floor((e.clientX - box.left) / box.width * S) + 1);
   });
 
   function checkFit() {
