@@ -50,6 +50,7 @@ struct RenderArgs {
   std::string algo;
   std::string out_file;
   std::string html_file;
+  std::string title;
 };
 
 // Both recorders of the episode: the path picture's and the viewer's trace.
@@ -149,7 +150,7 @@ void Render(const RenderArgs& args) {
   std::vector<std::string> wrote;
   if (!args.html_file.empty()) {
     nlohmann::json page = viz::ReadTraceEpisode(csv.text(), "sert render", args.episode);
-    page["label"] = label;
+    page["label"] = args.title.empty() ? label : args.title;
     nlohmann::json metrics = nlohmann::json::object();
     for (const auto& [name, v] : world::ScalarMetrics(m)) metrics[name] = v;
     page["metrics"] = std::move(metrics);
@@ -210,6 +211,8 @@ void AddRenderCommand(CLI::App& app) {
   cmd->add_option("--algo", args->algo, "execution of a --run (default: the run's algorithm)");
   cmd->add_option("--out", args->out_file, "path picture (.png or .svg)")->type_name("FILE");
   cmd->add_option("--html", args->html_file, "episode viewer page (.html)")->type_name("FILE");
+  cmd->add_option("--title", args->title,
+                  "the viewer page's title (default: algorithm, name, seed)");
   cmd->callback([args] { Render(*args); });
 }
 
