@@ -26,7 +26,7 @@ CsvTrace::CsvTrace()
           "overlap,heard,pred_row,pred_col,predicted,reverted,known,layout\n") {}
 
 void CsvTrace::BeginEpisode(const world::Env& env) {
-  const auto cells = static_cast<size_t>(env.rows() * env.cols());
+  const auto cells = static_cast<size_t>(env.rows()) * static_cast<size_t>(env.cols());
   const auto n = static_cast<size_t>(env.num_uavs());
   pred_seen_.assign(n * cells, 0);
   known_seen_.assign(cells, 0);
