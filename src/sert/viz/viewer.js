@@ -228,6 +228,11 @@
     text('f-reverted', st.reverts);
     cursor.setAttribute('x', k * TW - 0.5);
     document.body.dataset.k = k;
+    try {  // the address names the step shown (no hashchange event, so no second seek)
+      history.replaceState(null, '', `#step=${k}`);
+    } catch (e) {
+      // some browsers refuse it for file:// pages: the page works without
+    }
     checkFit();
   }
 
