@@ -257,6 +257,8 @@ def main():
          os.path.join(work, "eval.csv")])
     failures = []
     probed = 0
+    all_states = set()
+    most_predicted = 0
     for name, episode in (("sim", 1), ("eval", 0)):
         page = os.path.join(work, f"{name}.html")
         run([sert, "view", os.path.join(work, f"{name}.csv"), "--episode", str(episode),
@@ -268,8 +270,16 @@ def main():
         for k in (k for k in ks if 0 <= k <= steps):
             want = check_step(chrome, work, page, trace, episode, k, failures)
             seen |= set(want["state"])
+            most_predicted = max(most_predicted, want["predicted"])
             probed += 1
+        all_states |= seen
         print(f"{name}: episode {episode}, {steps} steps, probed {ks}, states {sorted(seen)}")
+    # The probed steps show every kind of state, and a prediction: the checks are not vacuous.
+    for state in ("linked", "lost", "failed", "returned"):
+        if state not in all_states:
+            failures.append(f"no probed step shows a UAV {state}")
+    if most_predicted == 0:
+        failures.append("no probed step shows a predicted cell")
     check_screenshot(chrome, work, os.path.join(work, "sim.html"), 1280, 800, failures)
     check_screenshot(chrome, work, os.path.join(work, "eval.html"), 390, 844, failures)
     for f in failures:
