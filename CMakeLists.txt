@@ -46,6 +46,12 @@ if(SERT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+# `import sert` (python/): built where python3-dev and pybind11-dev are installed. After the
+# tests so that its `python` ctest label can name the sert binary.
+option(SERT_BUILD_PYTHON "Build the Python module (needs python3-dev and pybind11-dev)" ON)
+if(SERT_BUILD_PYTHON AND NOT SERT_FUZZ)
+  add_subdirectory(python)
+endif()
 if(SERT_FUZZ AND SERT_BUILD_TESTS)
   add_subdirectory(fuzz)
 endif()

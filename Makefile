@@ -4,7 +4,7 @@ JOBS ?= $(shell nproc)
 SERT := build/release/apps/sert/sert
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps build build-asan demo test test-unit test-slurm fuzz bench lint format clean install package
+.PHONY: all deps build build-asan demo python test test-unit test-slurm fuzz bench lint format clean install package
 
 all: build
 
@@ -27,6 +27,15 @@ build-asan: deps
 
 demo: build
 	@scripts/demo $(SERT) $(DEMO_OUT)
+
+# `import sert` for /usr/bin/python3: builds the module into build/release/python and prints
+# the line that puts it on Python's path (README "From Python").
+python: deps
+	@cmake --preset release >/dev/null
+	@cmake --build --preset release -j $(JOBS) --target python
+	@test -f build/release/python/sert/__init__.py || \
+	  { echo "make python: the module was not configured (python3-dev, pybind11-dev?)"; exit 1; }
+	@echo "export PYTHONPATH=$(CURDIR)/build/release/python$${PYTHONPATH:+:$$PYTHONPATH}"
 
 # Every test: the release build (unit, convergence, experiments and, where Slurm is installed,
 # slurm labels) and the sanitizer build (unit label, and each fuzz target for FUZZ_SECONDS).

@@ -1,0 +1,63 @@
+# `import sert` (issue 16): the extension module sert._sert (pybind11) over the static
+# libraries of src/sert, and the pure-Python package python/sert/, both assembled in
+# BUILD/python/sert so that PYTHONPATH=BUILD/python makes `import sert` work for
+# /usr/bin/python3 (`make python` prints the line). Built when Python 3's development files
+# and pybind11 are found (Debian: python3-dev, pybind11-dev); skipped with a message otherwise.
+set(SERT_PYTHON "/usr/bin/python3" CACHE FILEPATH "the Python the module is built for")
+if(NOT EXISTS "${SERT_PYTHON}")
+  message(STATUS "sert python module: ${SERT_PYTHON} not found, not built")
+  return()
+endif()
+# Never the PATH's python (a pyenv one): the module is for Debian's, which has numpy and torch.
+set(Python3_EXECUTABLE "${SERT_PYTHON}")
+set(PYTHON_EXECUTABLE "${SERT_PYTHON}")
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+  message(STATUS "sert python module: python3-dev or pybind11-dev missing, not built "
+                 "(scripts/install-deps installs them)")
+  return()
+endif()
+message(STATUS "sert python module: for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+
+set(SERT_PYTHON_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL "")
+file(GLOB py_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+pybind11_add_module(sert_python_module NO_EXTRAS ${py_srcs})  # no LTO: its link is slow here
+target_link_libraries(sert_python_module PRIVATE sert_train sert_warnings)
+set_target_properties(sert_python_module PROPERTIES
+  OUTPUT_NAME _sert
+  LIBRARY_OUTPUT_DIRECTORY ${SERT_PYTHON_DIR}/sert
+  POSITION_INDEPENDENT_CODE ON)
+
+# The static libraries go into a shared object: they need position-independent code. Without
+# semantic interposition the compiler still inlines and calls directly across functions, as
+# it does for the executables' default -fPIE, so the C++ programs keep their speed.
+foreach(layer core world planners nn replay agents fault train)
+  set_target_properties(sert_${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(sert_${layer} PRIVATE -fno-semantic-interposition)
+endforeach()
+
+# The pure-Python part is copied next to the module on every build.
+file(GLOB pure_py CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sert/*.py)
+add_custom_target(sert_python_package ALL
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${SERT_PYTHON_DIR}/sert
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${pure_py} ${SERT_PYTHON_DIR}/sert/
+  DEPENDS ${pure_py}
+  COMMENT "sert python package -> ${SERT_PYTHON_DIR}/sert")
+add_dependencies(sert_python_module sert_python_package)
+add_custom_target(python DEPENDS sert_python_module sert_python_package)
+
+# Tests: plain unittest under /usr/bin/python3, label `python`.
+if(SERT_BUILD_TESTS AND TARGET sert)
+  file(GLOB py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
+  foreach(t ${py_tests})
+    get_filename_component(name ${t} NAME_WE)
+    add_test(NAME Python.${name} COMMAND ${SERT_PYTHON} -m unittest -v ${name}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    set_tests_properties(Python.${name} PROPERTIES LABELS python TIMEOUT 600
+      ENVIRONMENT "PYTHONPATH=${SERT_PYTHON_DIR};SERT_BIN=$<TARGET_FILE:sert>;SERT_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1")
+  endforeach()
+endif()

@@ -1,0 +1,35 @@
+// sert.evaluate's engine (issue 16): the episodes of `sert simulate --planner NAME` or of
+// `sert eval --run DIR` (with the same seeds, scenario resolution and execution: a run flies
+// its own scenario unless a preset or scenario file is given, sert-dqn+ flies SERT-DQN's
+// fault-tolerant execution, a bank's members form the policy bank), returned as the columns
+// of their metrics.csv: episode, seed, every world::ScalarMetrics column and, for a run,
+// fault::FaultScalars'.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sert::py {
+
+struct MetricsColumns {
+  std::vector<int64_t> episode;
+  std::vector<uint64_t> seed;
+  std::vector<std::string> names;           // the metric columns after episode and seed
+  std::vector<std::vector<double>> values;  // [column][episode]
+};
+
+struct EvaluateRequest {
+  std::string planner;  // exactly one of planner and run
+  std::string run;
+  std::string algo;  // run only: "" (the run's own) or "sert-dqn+"
+  std::string preset;
+  std::string scenario_file;
+  std::vector<std::string> overrides;
+  int episodes = 100;
+  uint64_t seed = 1;
+};
+
+MetricsColumns Evaluate(const EvaluateRequest& req);
+
+}  // namespace sert::py

@@ -1,0 +1,75 @@
+"""sert.VectorEnv: many coverage worlds stepped in C++ per call (issue 16; after envpool).
+
+    venv = sert.VectorEnv(preset="paper-small", num_envs=256, seed=0)
+    obs, info = venv.reset()                      # obs [E, N, obs_size] float32
+    obs, rew, term, trunc, info = venv.step(acts)  # acts: integer array [E, N]
+
+Every array lives in a buffer allocated once and rewritten in place by each call (copy what
+you keep): ``obs`` [E, N, obs_size] float32, ``rewards`` [E, N] float32 (each UAV's reward of
+the step), ``terminations`` / ``truncations`` [E] bool-like uint8 (the step ended the
+episode: coverage complete or every UAV out / endurance spent), and ``info`` holding
+``action_mask`` [E, N, 4] uint8 (legal moves; zeros for UAVs not alive), ``alive`` [E, N]
+and, valid where an episode just ended, ``episode_return``, ``episode_length``,
+``episode_success`` and ``episode_coverage_time`` [E]. An env whose episode ended is reset
+in the same call (auto-reset): obs and masks hold its new episode's first observation.
+Actions of UAVs that are not alive are ignored; a masked or out-of-range action of an alive
+UAV raises ValueError before any env moves. Env e's j-th episode is
+planners::EpisodeSeed(seed, j * E + e), whatever ``threads``.
+"""
+
+import numpy as np
+
+from . import _sert
+from .parallel_env import load_scenario, obs_options, _obs_bounds
+from .spaces import Box, Discrete
+
+
+class VectorEnv:
+    def __init__(self, preset="paper-small", num_envs=64, seed=0, scenario=None, overrides=None,
+                 observation="absolute", obs_kind="local", window_radius=4, coarse_block=3,
+                 coarse_radius=4, threads=1):
+        self.scenario = load_scenario(preset, scenario, overrides)
+        self.obs_opts = obs_options(observation, obs_kind, window_radius, coarse_block,
+                                    coarse_radius)
+        self._core = _sert.VectorEnv(self.scenario, self.obs_opts, int(num_envs), int(seed),
+                                     int(threads))
+        self.num_envs = self._core.num_envs
+        self.num_uavs = self._core.num_uavs
+        self.obs_size = self._core.obs_size
+        self._seed = int(seed)
+        b = self._core.buffers()
+        self.obs = b["obs"]
+        self.rewards = b["rewards"]
+        self.terminations = b["terminations"]
+        self.truncations = b["truncations"]
+        self.action_mask = b["action_mask"]
+        self.alive = b["alive"]
+        self.info = {k: b[k] for k in ("action_mask", "alive", "episode_return", "episode_length",
+                                       "episode_success", "episode_coverage_time")}
+        low, high = _obs_bounds(self.obs_opts, self.num_uavs)
+        self.single_observation_space = Box(low, high, (self.obs_size,))
+        self.single_action_space = Discrete(4)
+        self._step = self._core.step
+
+    def reset(self, seed=None):
+        """Restarts every env (from episode 0 of ``seed``'s stream when given)."""
+        if seed is not None:
+            self._seed = int(seed)
+        self._core.reset(self._seed)
+        return self.obs, self.info
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        if actions.dtype.kind not in "iu":
+            raise ValueError(f"VectorEnv.step: actions of dtype {actions.dtype}: expected integers 0..3")
+        self._step(actions)
+        return self.obs, self.rewards, self.terminations, self.truncations, self.info
+
+    def sample_actions(self, rng):
+        """Uniformly random legal actions [E, N] (int32) from numpy Generator ``rng``."""
+        scores = rng.random(self.action_mask.shape, dtype=np.float32)
+        scores *= self.action_mask
+        return scores.argmax(axis=2).astype(np.int32)
+
+    def close(self):
+        pass
