@@ -59,6 +59,7 @@ void BindVector(pyb::module_& m) {
         pyb::dict d;
         d["obs"] = View(c.obs(), {e, n, c.obs_size()}, self);
         d["action_mask"] = View(c.masks(), {e, n, world::kNumMoves}, self);
+        d["legal_bits"] = View(c.legal_bits(), {e, n}, self);
         d["rewards"] = View(c.rewards(), {e, n}, self);
         d["alive"] = View(c.alive(), {e, n}, self);
         d["terminations"] = View(c.terminations(), {e}, self);

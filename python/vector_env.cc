@@ -27,6 +27,7 @@ VectorEnv::VectorEnv(std::shared_ptr<const world::World> world, ObsOptions obs, 
   scratch_.resize(e);
   obs_.assign(e * n * static_cast<size_t>(obs_size_), 0.0f);
   masks_.assign(e * n * world::kNumMoves, 0);
+  legal_bits_.assign(e * n, 0);
   rewards_.assign(e * n, 0.0f);
   alive_.assign(e * n, 0);
   terminations_.assign(e, 0);
@@ -54,6 +55,7 @@ void VectorEnv::Write(int e) {
     const bool alive = env.alive(i);
     alive_[row] = alive ? 1 : 0;
     const uint8_t legal = alive ? env.LegalMask(i) : 0;
+    legal_bits_[row] = legal;
     for (int a = 0; a < world::kNumMoves; ++a)
       masks_[row * world::kNumMoves + static_cast<size_t>(a)] = legal >> a & 1;
   }
@@ -98,7 +100,14 @@ void VectorEnv::StepRange(int begin, int end, const int32_t* actions) {
 
 void VectorEnv::Step(const int32_t* actions) {
   // Every action is checked before any env moves, so a bad one leaves the batch untouched.
-  for (int e = 0; e < num_envs_; ++e) {
+  // legal_bits_ holds every env's legal moves now (Write after the last step or reset); an
+  // env with a bad action is checked again by CheckJointAction, which names it and throws.
+  const size_t rows = legal_bits_.size();
+  for (size_t r = 0; r < rows; ++r) {
+    const uint32_t a = static_cast<uint32_t>(actions[r]);
+    const uint8_t legal = legal_bits_[r];
+    if (legal == 0 || (a < world::kNumMoves && (legal >> a & 1) != 0)) continue;
+    const int e = static_cast<int>(r / static_cast<size_t>(uavs_));
     CheckJointAction(envs_[static_cast<size_t>(e)], actions + static_cast<ptrdiff_t>(e) * uavs_, e);
   }
   const int chunks = pool_.threads();

@@ -39,6 +39,7 @@ class VectorEnv {
 
   float* obs() { return obs_.data(); }
   uint8_t* masks() { return masks_.data(); }
+  uint8_t* legal_bits() { return legal_bits_.data(); }
   float* rewards() { return rewards_.data(); }
   uint8_t* alive() { return alive_.data(); }
   uint8_t* terminations() { return terminations_.data(); }
@@ -67,6 +68,7 @@ class VectorEnv {
 
   std::vector<float> obs_;
   std::vector<uint8_t> masks_;
+  std::vector<uint8_t> legal_bits_;
   std::vector<float> rewards_;
   std::vector<uint8_t> alive_;
   std::vector<uint8_t> terminations_;

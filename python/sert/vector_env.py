@@ -9,7 +9,8 @@ you keep): ``obs`` [E, N, obs_size] float32, ``rewards`` [E, N] float32 (each UA
 the step), ``terminations`` / ``truncations`` [E] bool-like uint8 (the step ended the
 episode: coverage complete or every UAV out / endurance spent), and ``info`` holding
 ``action_mask`` [E, N, 4] uint8 (legal moves; zeros for UAVs not alive), ``alive`` [E, N]
-and, valid where an episode just ended, ``episode_return``, ``episode_length``,
+``legal_bits`` [E, N] uint8 (the same moves as bits: bit m = move m), and, valid where an
+episode just ended, ``episode_return``, ``episode_length``,
 ``episode_success`` and ``episode_coverage_time`` [E]. An env whose episode ended is reset
 in the same call (auto-reset): obs and masks hold its new episode's first observation.
 Actions of UAVs that are not alive are ignored; a masked or out-of-range action of an alive
@@ -22,6 +23,18 @@ import numpy as np
 from . import _sert
 from .parallel_env import load_scenario, obs_options, _obs_bounds
 from .spaces import Box, Discrete
+
+
+def _kth_legal_table():
+    table = np.zeros((16, 12), dtype=np.int32)  # [legal bits, draw] -> move (0: none legal)
+    for bits in range(1, 16):
+        moves = [m for m in range(4) if bits >> m & 1]
+        for r in range(12):
+            table[bits, r] = moves[r % len(moves)]
+    return table
+
+
+_KTH_LEGAL = _kth_legal_table()
 
 
 class VectorEnv:
@@ -44,8 +57,10 @@ class VectorEnv:
         self.truncations = b["truncations"]
         self.action_mask = b["action_mask"]
         self.alive = b["alive"]
-        self.info = {k: b[k] for k in ("action_mask", "alive", "episode_return", "episode_length",
-                                       "episode_success", "episode_coverage_time")}
+        self.legal_bits = b["legal_bits"]
+        self.info = {k: b[k] for k in ("action_mask", "legal_bits", "alive", "episode_return",
+                                       "episode_length", "episode_success",
+                                       "episode_coverage_time")}
         low, high = _obs_bounds(self.obs_opts, self.num_uavs)
         self.single_observation_space = Box(low, high, (self.obs_size,))
         self.single_action_space = Discrete(4)
@@ -67,9 +82,20 @@ class VectorEnv:
 
     def sample_actions(self, rng):
         """Uniformly random legal actions [E, N] (int32) from numpy Generator ``rng``."""
-        scores = rng.random(self.action_mask.shape, dtype=np.float32)
-        scores *= self.action_mask
-        return scores.argmax(axis=2).astype(np.int32)
+        return self.kth_legal(self.draw_k(rng))
+
+    def draw_k(self, rng):
+        """Uniform draws k in 0..11 [E, N] (uint8) for kth_legal."""
+        k = rng.random(self.legal_bits.shape, dtype=np.float32)
+        k *= 12.0
+        k = k.astype(np.uint8)
+        np.minimum(k, 11, out=k)  # 12 u may round up to 12.0 in float32
+        return k
+
+    def kth_legal(self, k):
+        """The (k mod count)-th legal move of each UAV [E, N] (int32), k [E, N] in 0..11: for
+        uniform k every legal move is equally likely (12 is a multiple of 1, 2, 3 and 4)."""
+        return _KTH_LEGAL[self.legal_bits, k]
 
     def close(self):
         pass

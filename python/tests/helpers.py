@@ -11,6 +11,10 @@ try:
     import sert  # noqa: F401  (built only where python3-dev and pybind11-dev are installed)
     HAVE_SERT = True
 except ImportError:
+    # ctest registers these tests only where the module is built, and says so: there a
+    # failed import is a failure, not a skip.
+    if os.environ.get("SERT_REQUIRE_MODULE") == "1":
+        raise
     HAVE_SERT = False
 
 SERT_BIN = os.environ.get("SERT_BIN", "")

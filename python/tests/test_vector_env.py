@@ -68,6 +68,25 @@ class VectorEnvTest(unittest.TestCase):
                     break
                 self.assertEqual(venv.terminations[e] + venv.truncations[e], 0)
 
+    def test_random_legal_actions_are_uniform_over_the_legal_moves(self):
+        venv = sert.VectorEnv(preset="paper-small", num_envs=16, seed=0)
+        # Exactly uniform over k = 0..11 for every set of legal moves.
+        for bits in range(1, 16):
+            venv.legal_bits[...] = bits  # the buffer is writable; reset() rewrites it
+            moves = [m for m in range(4) if bits >> m & 1]
+            counts = np.zeros(4, dtype=int)
+            for k in range(12):
+                a = venv.kth_legal(np.full((16, 2), k, dtype=np.uint8))
+                counts += np.bincount(a.ravel(), minlength=4)
+            self.assertEqual([counts[m] for m in moves], [12 * 32 // len(moves)] * len(moves))
+            self.assertEqual(counts.sum(), 12 * 32)
+        venv.reset()
+        rng = np.random.default_rng(3)
+        for _ in range(300):
+            a = venv.sample_actions(rng)
+            self.assertTrue(np.all(np.take_along_axis(venv.action_mask, a[..., None], 2) == 1))
+            venv.step(a)
+
     def test_thread_count_does_not_change_results(self):
         runs = []
         for threads in (1, 2, 3):
