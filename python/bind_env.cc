@@ -209,12 +209,14 @@ void BindEnv(pyb::module_& m) {
                              [](const PyEnv& e) { return e.core.env().covered_count(); })
       .def("state",
            [](const PyEnv& e) {
+             if (!e.core.started()) ThrowInput("state() before reset(): call reset() first");
              pyb::array_t<float> out(e.core.state_size());
              e.core.State(out.mutable_data());
              return out;
            })
       .def("cell_codes",
            [](const PyEnv& e) {
+             if (!e.core.started()) ThrowInput("render() before reset(): call reset() first");
              const world::Env& env = e.core.env();
              pyb::array_t<uint8_t> out({env.rows(), env.cols()});
              e.core.CellCodes(out.mutable_data());
@@ -223,6 +225,7 @@ void BindEnv(pyb::module_& m) {
       .def(
           "last_step",
           [](const PyEnv& e, int uav) {
+            if (!e.core.started()) ThrowInput("last_step() before reset(): call reset() first");
             const world::Env& env = e.core.env();
             if (uav < 0 || uav >= env.num_uavs()) {
               ThrowInput("UAV {} does not exist (the fleet has {})", uav, env.num_uavs());

@@ -64,6 +64,12 @@ def obs_options(observation="absolute", obs_kind="local", window_radius=4, coars
     return _sert.ObsOptions(observation, obs_kind, window_radius, coarse_block, coarse_radius)
 
 
+def _check_seed(seed):
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed = {seed!r}: expected an integer in 0..2^64 - 1")
+    return int(seed)
+
+
 def _obs_bounds(obs, uavs):
     low = -1.0 if obs.frame == "window" else 0.0
     return low, float(max(uavs, 1))
@@ -81,6 +87,7 @@ class ParallelEnv:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: expected None, 'ansi' or 'rgb_array'")
         self.render_mode = render_mode
+        _check_seed(seed)
         self.scenario = load_scenario(preset, scenario, overrides, run)
         self.obs = obs_options(observation, obs_kind, window_radius, coarse_block, coarse_radius)
         self._core = _sert.CoreEnv(self.scenario, self.obs, int(seed))
@@ -92,6 +99,10 @@ class ParallelEnv:
         self._obs_spaces = {a: Box(low, high, (self._core.obs_size,)) for a in self.possible_agents}
         self._act_spaces = {a: Discrete(4) for a in self.possible_agents}
         self.state_space = Box(0.0, 1.0, (self._core.state_size,))
+
+    @property
+    def unwrapped(self):
+        return self
 
     @property
     def num_agents(self):
@@ -118,7 +129,7 @@ class ParallelEnv:
         if options:
             raise ValueError(f"reset(options={options!r}): sert's environment takes no options")
         if seed is not None:
-            self._core.seed(int(seed))
+            self._core.seed(_check_seed(seed))
         obs, infos, self.agents = self._core.reset()
         return obs, infos
 

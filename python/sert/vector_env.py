@@ -21,7 +21,7 @@ planners::EpisodeSeed(seed, j * E + e), whatever ``threads``.
 import numpy as np
 
 from . import _sert
-from .parallel_env import load_scenario, obs_options, _obs_bounds
+from .parallel_env import load_scenario, obs_options, _check_seed, _obs_bounds
 from .spaces import Box, Discrete
 
 
@@ -41,6 +41,7 @@ class VectorEnv:
     def __init__(self, preset="paper-small", num_envs=64, seed=0, scenario=None, overrides=None,
                  observation="absolute", obs_kind="local", window_radius=4, coarse_block=3,
                  coarse_radius=4, threads=1):
+        _check_seed(seed)
         self.scenario = load_scenario(preset, scenario, overrides)
         self.obs_opts = obs_options(observation, obs_kind, window_radius, coarse_block,
                                     coarse_radius)
@@ -69,7 +70,7 @@ class VectorEnv:
     def reset(self, seed=None):
         """Restarts every env (from episode 0 of ``seed``'s stream when given)."""
         if seed is not None:
-            self._seed = int(seed)
+            self._seed = _check_seed(seed)
         self._core.reset(self._seed)
         return self.obs, self.info
 

@@ -84,6 +84,13 @@ class BadActionsTest(unittest.TestCase):
     def test_calls_out_of_order(self):
         with self.assertRaisesRegex(ValueError, r"step\(\) before reset\(\)"):
             self.env.step({"uav_0": 0, "uav_1": 0})
+        for call in (self.env.state, self.env.last_step, self.env.episode_metrics,
+                     lambda: sert.lower_bound(self.env)):
+            with self.assertRaisesRegex(ValueError, "before reset"):
+                call()
+        for seed in (-1, 2**64, 1.5, "1"):
+            with self.assertRaisesRegex(ValueError, "seed = "):
+                self.env.reset(seed=seed)
         with self.assertRaises(ValueError):
             sert.planner_actions(self.env, "greedy")
         self.env.reset(seed=0)
