@@ -33,8 +33,6 @@ demo: build
 python: deps
 	@cmake --preset release >/dev/null
 	@cmake --build --preset release -j $(JOBS) --target python
-	@test -f build/release/python/sert/__init__.py || \
-	  { echo "make python: the module was not configured (python3-dev, pybind11-dev?)"; exit 1; }
 	@echo "export PYTHONPATH=$(CURDIR)/build/release/python$${PYTHONPATH:+:$$PYTHONPATH}"
 
 # Every test: the release build (unit, convergence, experiments and, where Slurm is installed,

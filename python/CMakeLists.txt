@@ -4,8 +4,14 @@
 # /usr/bin/python3 (`make python` prints the line). Built when Python 3's development files
 # and pybind11 are found (Debian: python3-dev, pybind11-dev); skipped with a message otherwise.
 set(SERT_PYTHON "/usr/bin/python3" CACHE FILEPATH "the Python the module is built for")
+# Where the module cannot be built, `make python` (the `python` target) says why and fails.
+function(sert_python_unavailable why)
+  message(STATUS "sert python module: ${why}, not built")
+  add_custom_target(python COMMAND ${CMAKE_COMMAND} -E echo "sert python module: ${why}"
+                           COMMAND ${CMAKE_COMMAND} -E false)
+endfunction()
 if(NOT EXISTS "${SERT_PYTHON}")
-  message(STATUS "sert python module: ${SERT_PYTHON} not found, not built")
+  sert_python_unavailable("${SERT_PYTHON} not found")
   return()
 endif()
 # Never the PATH's python (a pyenv one): the module is for Debian's, which has numpy and torch.
@@ -17,8 +23,7 @@ if(Python3_FOUND)
   find_package(pybind11 CONFIG QUIET)
 endif()
 if(NOT Python3_FOUND OR NOT pybind11_FOUND)
-  message(STATUS "sert python module: python3-dev or pybind11-dev missing, not built "
-                 "(scripts/install-deps installs them)")
+  sert_python_unavailable("python3-dev or pybind11-dev missing (scripts/install-deps installs them)")
   return()
 endif()
 message(STATUS "sert python module: for ${Python3_EXECUTABLE} (${Python3_VERSION})")
