@@ -115,8 +115,11 @@ void VectorEnv::Step(const int32_t* actions) {
     StepRange(0, num_envs_, actions);
     return;
   }
-  pool_.Run(chunks, [&](int c) {
-    StepRange(num_envs_ * c / chunks, num_envs_ * (c + 1) / chunks, actions);
+  // The task captures `this` alone, so std::function keeps it inline (no allocation).
+  step_actions_ = actions;
+  pool_.Run(chunks, [this](int c) {
+    const int k = pool_.threads();
+    StepRange(num_envs_ * c / k, num_envs_ * (c + 1) / k, step_actions_);
   });
 }
 

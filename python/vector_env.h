@@ -65,6 +65,7 @@ class VectorEnv {
   std::vector<int64_t> episodes_;             // per env: episodes started
   std::vector<world::LocalScratch> scratch_;  // per env (threads write disjoint envs)
   ThreadPool pool_;
+  const int32_t* step_actions_ = nullptr;  // the actions of the Step in progress (threads)
 
   std::vector<float> obs_;
   std::vector<uint8_t> masks_;
