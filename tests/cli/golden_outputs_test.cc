@@ -1,0 +1,125 @@
+// Pinned behaviour of the whole world (issue 15: the environment split by rule must change no
+// output). Planner-driven `sert simulate` runs involve no learned network and no BLAS: their
+// traces are integers and the reward table's own values, the same bytes on every correct
+// build, so their FNV-1a hashes are pinned here (recorded from the tree before the split).
+// The runs cover moves and collisions (paper-large, 5 UAVs), sensing radius 2 and masked
+// known obstacles, UGV and peer radio ranges, random comm-loss windows and failures
+// (paper-fig15 with the random planner), and scripted loss windows (paper-table2).
+// Training and SERT-DQN+ evaluation run networks whose float sums may differ in the last bit
+// with another BLAS or CPU, so they are pinned by determinism instead: the same seed twice
+// gives identical bytes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSert = SERT_BINARY_DIR "/apps/sert/sert";
+const std::string kModel = SERT_SOURCE_DIR "/models/paper-small";
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+uint64_t Fnv1a(const std::string& bytes) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : bytes) {
+    h ^= static_cast<uint8_t>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+class GoldenOutputs : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(kSert)) << kSert << " is missing: build the sert target first";
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("sert_golden_" + std::string(info->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `sert ARGS` in the test's folder; returns the exit code.
+  int Run(const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" + kSert + "' " + args + " >'" +
+                            (dir_ / "stdout").string() + "' 2>'" + (dir_ / "stderr").string() + "'";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string Stderr() const { return Slurp(dir_ / "stderr"); }
+
+  // The hash of the trace of `sert simulate ARGS --trace`.
+  uint64_t TraceHash(const std::string& name, const std::string& args) {
+    const fs::path trace = dir_ / (name + ".csv");
+    EXPECT_EQ(Run("simulate " + args + " --out " + name + " --trace '" + trace.string() + "'"), 0)
+        << Stderr();
+    return Fnv1a(Slurp(trace));
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(GoldenOutputs, PlannerTracesMatchTheRecordedBytes) {
+  EXPECT_EQ(
+      TraceHash("greedy_small", "--preset paper-small --planner greedy --episodes 30 --seed 3"),
+      0x4c11d6fce00b59eaULL);
+  EXPECT_EQ(
+      TraceHash("greedy_large", "--preset paper-large --planner greedy --episodes 4 --seed 4"),
+      0xfcd2d088f55cb039ULL);
+  EXPECT_EQ(TraceHash("random_faults",
+                      "--preset paper-fig15 --planner random --episodes 20 --seed 5 "
+                      "--set comms.peer_range_m=300 --set comms.ugv_range_m=500 "
+                      "--set faults.random_comm_loss_rate=0.1 "
+                      "--set faults.random_failure_rate=0.01 "
+                      "--set rules.mask_known_obstacles=true --set fleet.sense_radius=2"),
+            0x587df8ff9e4bcccbULL);
+  EXPECT_EQ(TraceHash("boustrophedon_loss",
+                      "--preset paper-table2 --planner boustrophedon --episodes 10 --seed 6 "
+                      "--set map.obstacles=3"),
+            0x43db08f6205f61e3ULL);
+}
+
+TEST_F(GoldenOutputs, TrainingTwiceWithOneSeedGivesTheSameBytes) {
+  // A short training on paper-small, and one under the scripted comm loss of paper-table2.
+  for (const std::string args : {"--preset paper-small --episodes 2 --seed 2",
+                                 "--preset paper-table2 --learner-preset paper --episodes 2 "
+                                 "--seed 3"}) {
+    ASSERT_EQ(Run("train " + args + " --threads 1 --out a"), 0) << Stderr();
+    ASSERT_EQ(Run("train " + args + " --threads 1 --out b"), 0) << Stderr();
+    for (const char* file : {"learning_curve.csv", "model.safetensors"}) {
+      const std::string a = Slurp(dir_ / "a" / file);
+      EXPECT_FALSE(a.empty()) << file;
+      EXPECT_EQ(a, Slurp(dir_ / "b" / file)) << args << ": " << file;
+    }
+    fs::remove_all(dir_ / "a");
+    fs::remove_all(dir_ / "b");
+  }
+}
+
+TEST_F(GoldenOutputs, SertDqnPlusEvaluationTwiceGivesTheSameBytes) {
+  // The UGV's prediction layer and the return rule, on the committed model.
+  const std::string args = "eval --run '" + kModel +
+                           "' --algo sert-dqn+ --preset paper-table2 --set faults.max_loss_s=15 "
+                           "--set comms.peer_range_m=250 --episodes 10 --seed 8";
+  ASSERT_EQ(Run(args + " --out a --trace a.csv"), 0) << Stderr();
+  ASSERT_EQ(Run(args + " --out b --trace b.csv"), 0) << Stderr();
+  const std::string trace = Slurp(dir_ / "a.csv");
+  EXPECT_NE(trace.find("episode,step,uav"), std::string::npos);
+  EXPECT_EQ(trace, Slurp(dir_ / "b.csv"));
+  EXPECT_EQ(Slurp(dir_ / "a" / "metrics.csv"), Slurp(dir_ / "b" / "metrics.csv"));
+}
+
+}  // namespace
