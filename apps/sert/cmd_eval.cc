@@ -25,6 +25,7 @@
 #include "sert/core/text.h"
 #include "sert/fault/fault_runner.h"
 #include "sert/fault/fault_tolerant_policy.h"
+#include "sert/train/eval_policy.h"
 #include "sert/train/evaluate.h"
 #include "sert/train/policy_bank_run.h"
 #include "sert/train/trainer.h"
@@ -144,10 +145,8 @@ void RunEval(const EvalArgs& args) {
         "algorithm, or sert-dqn+ for a sert-dqn run)",
         algo, run_cfg.learner.algo);
   }
-  auto learner = train::LoadTrainedLearner(member, run_cfg, *sc.world);
-  fault::FaultTolerantPolicy policy(
-      learner, train::LoadPolicyBank(args.run_dir, sc.config, src.base_dir, fleet),
-      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, algo);
+  const auto policy = train::MakeEvalPolicy(args.run_dir, member, run_cfg, sc.config, src.base_dir,
+                                            *sc.world, plus, algo);
 
   const FolderLock lock(args.out_dir, "--out");
   world::Env env(sc.world);
@@ -156,7 +155,7 @@ void RunEval(const EvalArgs& args) {
   Progress progress(algo, args.episodes);
   int successes = 0;
   const auto episodes = fault::RunFaultEpisodes(
-      env, policy, plus ? &policy : nullptr, seed, args.episodes, trace.get(),
+      env, *policy, plus ? policy.get() : nullptr, seed, args.episodes, trace.get(),
       [&](int k, const fault::FaultEpisode& e) {
         successes += e.metrics.success ? 1 : 0;
         progress.Update(k + 1, fmt::format("success {:.0f}%", 100.0 * successes / (k + 1)));

@@ -4,7 +4,7 @@
 #include "sert/core/error.h"
 #include "sert/planners/planner.h"
 #include "sert/fault/fault_tolerant_policy.h"
-#include "sert/train/evaluate.h"
+#include "sert/train/eval_policy.h"
 #include "sert/train/policy_bank_run.h"
 #include "sert/train/trainer.h"
 
@@ -67,10 +67,8 @@ Evaluator::Evaluator(const AlgoMode& mode, const std::string& run_dir,
                run_cfg.learner.algo, mode.name, mode.learner_algo);
   }
   const bool plus = mode.kind == EvalKind::kFaultTolerant;
-  auto policy = std::make_unique<fault::FaultTolerantPolicy>(
-      train::LoadTrainedLearner(member, run_cfg, world),
-      train::LoadPolicyBank(run_dir, scenario, "", fleet),
-      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, mode.name);
+  auto policy =
+      train::MakeEvalPolicy(run_dir, member, run_cfg, scenario, "", world, plus, mode.name);
   if (plus) hook_ = policy.get();
   policy_ = std::move(policy);
 }

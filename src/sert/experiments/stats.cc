@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "sert/core/stats.h"
+
 namespace sert::experiments {
 
 double StudentT975(int dof) {
@@ -18,16 +20,12 @@ double StudentT975(int dof) {
 }
 
 SeedStats StatsOf(const std::vector<double>& xs) {
+  const SampleStats d = Describe(xs);
   SeedStats s;
-  s.n = static_cast<int>(xs.size());
-  if (s.n == 0) return s;
-  double sum = 0;
-  for (double x : xs) sum += x;
-  s.mean = sum / s.n;
+  s.n = d.n;
+  s.mean = d.mean;
   if (s.n < 2) return s;
-  double sq = 0;
-  for (double x : xs) sq += (x - s.mean) * (x - s.mean);
-  s.std = std::sqrt(sq / (s.n - 1));
+  s.std = d.std;
   s.ci95 = StudentT975(s.n - 1) * s.std / std::sqrt(static_cast<double>(s.n));
   return s;
 }

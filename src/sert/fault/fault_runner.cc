@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 
+#include "sert/core/stats.h"
 #include "sert/fault/fault_tolerant_policy.h"
 #include "sert/fault/return_path.h"
 
@@ -144,17 +145,8 @@ nlohmann::json SummarizeFaults(const std::vector<FaultEpisode>& episodes) {
   }
   nlohmann::json out = nlohmann::json::object();
   for (const std::string& name : names) {
-    const std::vector<double>& xs = values[name];
-    const auto count = static_cast<double>(xs.size());
-    double sum = 0;
-    for (double x : xs) sum += x;
-    const double mean = sum / count;
-    double sq = 0;
-    for (double x : xs) sq += (x - mean) * (x - mean);
-    out[name] = {{"mean", mean},
-                 {"std", xs.size() > 1 ? std::sqrt(sq / (count - 1)) : 0.0},
-                 {"min", *std::min_element(xs.begin(), xs.end())},
-                 {"max", *std::max_element(xs.begin(), xs.end())}};
+    const SampleStats s = Describe(values[name]);
+    out[name] = {{"mean", s.mean}, {"std", s.std}, {"min", s.min}, {"max", s.max}};
   }
   return out;
 }

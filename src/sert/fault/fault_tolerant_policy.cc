@@ -5,6 +5,8 @@
 #include <algorithm>
 
 #include "sert/core/error.h"
+#include "sert/world/moves_and_collisions.h"
+#include "sert/world/others_view.h"
 
 namespace sert::fault {
 
@@ -155,37 +157,16 @@ LocalView FaultTolerantPolicy::ShadowView(const Env& env, int uav,
   v.cols = env.cols();
   v.cdm = env.ugv_broadcast_cdm();
   v.self = env.UgvBelievedPos(uav);
-  for (int j = 0; j < env.num_uavs(); ++j) {
-    if (j == uav || !env.alive(j)) continue;
-    const Pos p = env.UgvBelievedPos(j);
-    if (p.Valid()) scratch.others[v.num_others++] = p;
-  }
-  for (int j = 0; j < uav; ++j) {
-    const Pos t = env.PendingTarget(j);
-    if (t.Valid() && env.UgvHears(j)) scratch.targets[v.num_targets++] = t;
-  }
-  v.others = scratch.others;
-  v.targets = scratch.targets;
+  world::SeeOthers(env, world::Observer::kUgvShadow, uav, scratch, v);
   v.endurance_left = env.endurance_left();
   v.connected = false;
   return v;
 }
 
 uint8_t FaultTolerantPolicy::ShadowLegal(const Env& env, Pos p) const {
-  // Env::LegalMask on the UGV's view: off-grid moves, and known obstacles where masked.
-  const bool mask_obstacles = env.world().config().rules.mask_known_obstacles;
-  const uint8_t* known = env.ugv_broadcast_cdm();
-  uint8_t mask = 0;
-  uint8_t in_grid = 0;
-  for (Move m : world::kAllMoves) {
-    const Pos q = world::Apply(p, m);
-    if (q.row < 0 || q.row >= env.rows() || q.col < 0 || q.col >= env.cols()) continue;
-    const auto bit = static_cast<uint8_t>(1u << static_cast<int>(m));
-    in_grid |= bit;
-    if (mask_obstacles && known[q.row * env.cols() + q.col] == kObstacle) continue;
-    mask |= bit;
-  }
-  return mask != 0 ? mask : in_grid;
+  // Env::LegalMask on the UGV's view.
+  return world::LegalMoves(env.rows(), env.cols(), p, env.ugv_broadcast_cdm(),
+                           env.world().config().rules.mask_known_obstacles);
 }
 
 void FaultTolerantPolicy::BeforeStep(Env& env, const uint8_t* returning) {

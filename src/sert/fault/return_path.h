@@ -4,13 +4,14 @@
 // unseen obstacle blocks a step, is sensed, and the next query routes around it). The goal
 // is the UGV's cell, or its free neighbours when the CDM marks that cell an obstacle (the
 // UAV docks beside it, Env::AtUgv). Ties between equally short moves go to the lowest move
-// index. Buffers are sized once, so a query allocates nothing.
+// index. The search is world/grid_search.h's; buffers are sized once, so a query allocates
+// nothing.
 #pragma once
 
 #include <cstdint>
 #include <optional>
-#include <vector>
 
+#include "sert/world/grid_search.h"
 #include "sert/world/types.h"
 
 namespace sert::fault {
@@ -33,8 +34,7 @@ class ReturnPlanner {
 
   int rows_;
   int cols_;
-  std::vector<int> dist_;
-  std::vector<int> queue_;
+  world::GridBfs bfs_;
 };
 
 }  // namespace sert::fault

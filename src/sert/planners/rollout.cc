@@ -8,6 +8,7 @@
 #include <map>
 
 #include "sert/core/rng.h"
+#include "sert/core/stats.h"
 #include "sert/planners/lower_bound.h"
 
 namespace sert::planners {
@@ -87,18 +88,8 @@ nlohmann::json Summarize(const std::vector<EpisodeMetrics>& episodes) {
   }
   nlohmann::json metrics = nlohmann::json::object();
   for (const std::string& name : names) {
-    const std::vector<double>& xs = values[name];
-    const auto n = static_cast<double>(xs.size());
-    double sum = 0;
-    for (double x : xs) sum += x;
-    const double mean = sum / n;
-    double sq = 0;
-    for (double x : xs) sq += (x - mean) * (x - mean);
-    const double sd = xs.size() > 1 ? std::sqrt(sq / (n - 1)) : 0.0;
-    metrics[name] = {{"mean", mean},
-                     {"std", sd},
-                     {"min", *std::min_element(xs.begin(), xs.end())},
-                     {"max", *std::max_element(xs.begin(), xs.end())}};
+    const SampleStats s = Describe(values[name]);
+    metrics[name] = {{"mean", s.mean}, {"std", s.std}, {"min", s.min}, {"max", s.max}};
   }
   auto mean_of = [&](const char* name) {
     return metrics.contains(name) ? metrics[name]["mean"].get<double>() : 0.0;

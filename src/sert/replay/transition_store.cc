@@ -8,8 +8,9 @@
 //   [1]         action (low nibble) | env.LegalMask(i) at snapshot time (high nibble)
 //   [1]         SnapshotFlags
 //   [4]         reward (float)
-// The snapshot mirrors world::MakeLocalView field by field, and the encoders rebuild a
-// world::LocalView / GlobalView from the bytes, so encodings equal the live ones exactly.
+// The snapshot stores what world/others_view.h says the UAV sees of the others, as
+// world::MakeLocalView does, and the encoders rebuild a world::LocalView / GlobalView from the
+// bytes, so encodings equal the live ones exactly.
 #include "sert/replay/transition_store.h"
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include <limits>
 
 #include "sert/core/error.h"
+#include "sert/world/others_view.h"
 
 namespace sert::replay {
 
@@ -55,10 +57,6 @@ void PutU16(uint8_t* at, uint16_t v) {
 
 uint16_t GetU16(const uint8_t* at) {
   return static_cast<uint16_t>(at[0] | (static_cast<unsigned>(at[1]) << 8));
-}
-
-bool WithinRadius(Pos a, Pos b, int r) {
-  return std::abs(a.row - b.row) <= r && std::abs(a.col - b.col) <= r;
 }
 
 // Little-endian serialisation into a buffer sized up front.
@@ -136,28 +134,12 @@ void Snapshot(const Env& env, int uav, ObsKind kind, int cells, uint8_t* rec) {
   const int n = env.num_uavs();
   std::memcpy(rec, kind == ObsKind::kLocal ? env.cdm(uav) : env.self_cdm(uav),
               static_cast<size_t>(cells));
-  const Pos self = env.pos(uav);
-  const int r = env.world().config().fleet.sense_radius;
+  const world::Observer observer = world::ObserverOf(kind);
   uint8_t* positions = rec + PosOffset(cells);
   uint8_t* targets = rec + TargetOffset(cells, n);
   for (int j = 0; j < n; ++j) {
-    Pos p = world::kNoPos;
-    if (j == uav) {
-      p = self;
-    } else if (kind == ObsKind::kLocal) {
-      p = env.KnownPos(uav, j);
-    } else if (env.alive(j) && WithinRadius(env.pos(j), self, r)) {
-      p = env.pos(j);
-    }
-    PutPos(positions + 2 * j, p);
-    Pos t = world::kNoPos;
-    if (j < uav) {
-      const Pos pending = env.PendingTarget(j);
-      const bool seen = kind == ObsKind::kLocal ? env.Hears(uav, j)
-                                                : env.alive(j) && WithinRadius(env.pos(j), self, r);
-      if (pending.Valid() && seen) t = pending;
-    }
-    PutPos(targets + 2 * j, t);
+    PutPos(positions + 2 * j, j == uav ? env.pos(uav) : world::SeenPos(env, observer, uav, j));
+    PutPos(targets + 2 * j, world::SeenTarget(env, observer, uav, j));
   }
   PutU16(rec + StepOffset(cells, n), static_cast<uint16_t>(env.step()));
   rec[ActionOffset(cells, n)] = static_cast<uint8_t>(env.LegalMask(uav) << 4);

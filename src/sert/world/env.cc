@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "sert/core/error.h"
+#include "sert/world/moves_and_collisions.h"
 
 namespace sert::world {
 
@@ -42,8 +43,7 @@ Env::Env(std::shared_ptr<const World> world)
   last_.assign(n, UavStep{});
   fail_at_step_.assign(n, -1);
   fail_after_cells_.assign(n, -1);
-  bfs_dist_.assign(cells, -1);
-  bfs_queue_.assign(cells, 0);
+  bfs_.Resize(rows_, cols_);
   retired_.assign(n, 0);
   flies_.assign(n, 1);
   pred_.assign(n * cells, 0);
@@ -197,29 +197,10 @@ void Env::DrawFaults(Rng& rng) {
 }
 
 void Env::ComputeCellsToCover() {
-  std::fill(to_cover_.begin(), to_cover_.end(), 0);
-  int head = 0;
-  int tail = 0;
-  for (const Pos s : starts_) {
-    const int k = truth_.Index(s);
-    if (to_cover_[static_cast<size_t>(k)] == 0) {
-      to_cover_[static_cast<size_t>(k)] = 1;
-      bfs_queue_[static_cast<size_t>(tail++)] = k;
-    }
-  }
-  while (head < tail) {
-    const Pos p = truth_.At(bfs_queue_[static_cast<size_t>(head++)]);
-    for (Move m : kAllMoves) {
-      const Pos q = Apply(p, m);
-      if (!truth_.InBounds(q) || truth_.Blocked(q)) continue;
-      const int k = truth_.Index(q);
-      if (to_cover_[static_cast<size_t>(k)] == 0) {
-        to_cover_[static_cast<size_t>(k)] = 1;
-        bfs_queue_[static_cast<size_t>(tail++)] = k;
-      }
-    }
-  }
-  cells_to_cover_ = tail;
+  bfs_.Run(starts_, FreeCells(truth_));
+  for (int k = 0; k < cells_; ++k)
+    to_cover_[static_cast<size_t>(k)] = bfs_.dist_at(k) != kUnreached;
+  cells_to_cover_ = bfs_.num_reached();
 }
 
 // ---------------------------------------------------------------------------- decisions
@@ -235,22 +216,8 @@ bool Env::Hears(int i, int j) const {
 }
 
 uint8_t Env::LegalMask(int uav) const {
-  const Pos p = pos_[static_cast<size_t>(uav)];
-  const bool mask_obstacles = world_->config().rules.mask_known_obstacles;
-  const uint8_t* known = cdm(uav);
-  uint8_t mask = 0;
-  uint8_t in_grid = 0;
-  for (Move m : kAllMoves) {
-    const Pos q = Apply(p, m);
-    if (!truth_.InBounds(q)) continue;
-    const auto bit = static_cast<uint8_t>(1u << static_cast<int>(m));
-    in_grid |= bit;
-    if (mask_obstacles && known[truth_.Index(q)] == kObstacle) continue;
-    mask |= bit;
-  }
-  // A UAV boxed in by known obstacles keeps its in-grid moves (it hovers, a collision):
-  // every alive UAV must have a move, or the step could never be taken.
-  return mask != 0 ? mask : in_grid;
+  return LegalMoves(rows_, cols_, pos_[static_cast<size_t>(uav)], cdm(uav),
+                    world_->config().rules.mask_known_obstacles);
 }
 
 void Env::Choose(int uav, Move move) {
@@ -743,29 +710,14 @@ int Env::ReturnLegSteps() const {
     const auto u = static_cast<size_t>(i);
     if (alive_[u] == 0) continue;
     const uint8_t* known = cdm(i);
-    std::fill(bfs_dist_.begin(), bfs_dist_.end(), -1);
-    int head = 0;
-    int tail = 0;
-    const int start = truth_.Index(pos_[u]);
-    bfs_dist_[static_cast<size_t>(start)] = 0;
-    bfs_queue_[static_cast<size_t>(tail++)] = start;
     int found = -1;
-    while (head < tail) {
-      const int k = bfs_queue_[static_cast<size_t>(head++)];
-      const Pos p = truth_.At(k);
-      if (truth_.IsEdge(p)) {
-        found = bfs_dist_[static_cast<size_t>(k)];
-        break;
-      }
-      for (Move m : kAllMoves) {
-        const Pos q = Apply(p, m);
-        if (!truth_.InBounds(q)) continue;
-        const int kq = truth_.Index(q);
-        if (known[kq] == kObstacle || bfs_dist_[static_cast<size_t>(kq)] >= 0) continue;
-        bfs_dist_[static_cast<size_t>(kq)] = bfs_dist_[static_cast<size_t>(k)] + 1;
-        bfs_queue_[static_cast<size_t>(tail++)] = kq;
-      }
-    }
+    bfs_.Run(
+        pos_[u], [known](int /*from*/, int to) { return known[to] != kObstacle; },
+        [&](int k) {
+          if (!truth_.IsEdge(truth_.At(k))) return true;
+          found = bfs_.dist_at(k);
+          return false;
+        });
     worst = std::max(worst, std::max(found, 0));
   }
   return worst;

@@ -19,6 +19,7 @@
 
 #include "sert/core/rng.h"
 #include "sert/world/grid_map.h"
+#include "sert/world/grid_search.h"
 #include "sert/world/metrics.h"
 #include "sert/world/start_layout.h"
 #include "sert/world/world.h"
@@ -207,8 +208,7 @@ class Env {
   std::vector<int> free_scratch_;
   StartLayoutScratch layout_scratch_;
   std::vector<uint8_t> flies_;  // per UAV: not failed before its first move
-  mutable std::vector<int> bfs_dist_;
-  mutable std::vector<int> bfs_queue_;
+  mutable GridBfs bfs_;         // cells to cover, the return leg
   std::vector<uint8_t> cdm_;
   std::vector<uint8_t> self_cdm_;
   std::vector<uint8_t> ugv_cdm_;

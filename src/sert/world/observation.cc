@@ -2,18 +2,15 @@
 #include "sert/world/observation.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <vector>
+
+#include "sert/world/others_view.h"
 
 namespace sert::world {
 
 namespace {
 constexpr uint8_t kCovered = static_cast<uint8_t>(Cell::kCovered);
 constexpr uint8_t kObstacle = static_cast<uint8_t>(Cell::kObstacle);
-
-bool WithinRadius(Pos a, Pos b, int r) {
-  return std::abs(a.row - b.row) <= r && std::abs(a.col - b.col) <= r;
-}
 }  // namespace
 
 LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scratch,
@@ -25,40 +22,9 @@ LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scr
   v.self = env.pos(uav);
   v.endurance_left = env.endurance_left();
   v.connected = env.connected(uav);
-  const int n = env.num_uavs();
-  if (kind == ObsKind::kLocal) {
-    v.cdm = env.cdm(uav);
-    for (int j = 0; j < n; ++j) {
-      if (j == uav) continue;
-      const Pos p = env.KnownPos(uav, j);
-      if (p.Valid()) scratch.others[v.num_others++] = p;
-    }
-    for (int j = 0; j < uav; ++j) {
-      const Pos t = env.PendingTarget(j);
-      if (t.Valid() && env.Hears(uav, j)) {
-        scratch.target_from[v.num_targets] = env.KnownPos(uav, j);
-        scratch.targets[v.num_targets++] = t;
-      }
-    }
-  } else {
-    // MADQN: what the UAV gathered itself; other UAVs only within sensing range.
-    v.cdm = env.self_cdm(uav);
-    const int r = env.world().config().fleet.sense_radius;
-    for (int j = 0; j < n; ++j) {
-      if (j == uav || !env.alive(j)) continue;
-      if (WithinRadius(env.pos(j), v.self, r)) scratch.others[v.num_others++] = env.pos(j);
-    }
-    for (int j = 0; j < uav; ++j) {
-      const Pos t = env.PendingTarget(j);
-      if (t.Valid() && env.alive(j) && WithinRadius(env.pos(j), v.self, r)) {
-        scratch.target_from[v.num_targets] = env.pos(j);
-        scratch.targets[v.num_targets++] = t;
-      }
-    }
-  }
-  v.others = scratch.others;
-  v.targets = scratch.targets;
-  v.target_from = scratch.target_from;
+  // MADQN (kLocalOnly) reads what the UAV gathered itself; the others see the merged CDM.
+  v.cdm = kind == ObsKind::kLocal ? env.cdm(uav) : env.self_cdm(uav);
+  SeeOthers(env, ObserverOf(kind), uav, scratch, v);
   return v;
 }
 

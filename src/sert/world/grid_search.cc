@@ -1,11 +1,11 @@
 // Breadth-first search on the grid (see grid_search.h).
-#include "sert/planners/grid_search.h"
+#include "sert/world/grid_search.h"
 
 #include <algorithm>
 
 #include "sert/core/error.h"
 
-namespace sert::planners {
+namespace sert::world {
 
 void GridBfs::Resize(int rows, int cols) {
   rows_ = rows;
@@ -85,11 +85,11 @@ std::optional<std::vector<Move>> ShortestPath(const GridMap& map, Pos from, Pos 
 }
 
 Move MoveBetween(Pos p, Pos q) {
-  for (Move m : world::kAllMoves) {
-    if (world::Apply(p, m) == q) return m;
+  for (Move m : kAllMoves) {
+    if (Apply(p, m) == q) return m;
   }
   SERT_CHECK(false && "cells are not 4-neighbours");
   return Move::kUp;
 }
 
-}  // namespace sert::planners
+}  // namespace sert::world

@@ -1,0 +1,27 @@
+// The evaluation policy of a trained run (DESIGN.md §5; paper §4.5, §5.7), built in one place
+// for `sert eval` (apps/sert/cmd_eval.cc) and the experiments (experiments/algorithms.cc):
+// the trained learner of the member that flies the evaluated fleet, the run's policy bank
+// for the smaller fleets it may shrink to, and the fault-tolerant execution, kPlus for
+// SERT-DQN+ and kStale for every other learned algorithm.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "sert/fault/fault_tolerant_policy.h"
+#include "sert/train/run_config.h"
+#include "sert/world/scenario.h"
+#include "sert/world/world.h"
+
+namespace sert::train {
+
+// `member` is RunForFleet(run_dir, world.num_uavs()) and `member_cfg` its config; the bank's
+// members are loaded for `scenario` (file paths relative to `base_dir`). `plus` selects
+// SERT-DQN+; `name` is the policy's name in summaries and traces. Throws InputError naming
+// the file on a missing or mismatched model.
+std::unique_ptr<fault::FaultTolerantPolicy> MakeEvalPolicy(
+    const std::string& run_dir, const std::string& member, const RunConfig& member_cfg,
+    const world::ScenarioConfig& scenario, const std::string& base_dir, const world::World& world,
+    bool plus, std::string name);
+
+}  // namespace sert::train

@@ -1,0 +1,26 @@
+// Moves and collisions (DESIGN.md §2 "Moves"; paper §3.1, §3.2.2): which moves a UAV may
+// choose, and how the joint action of one step resolves.
+//
+// Legal moves: off-grid moves are masked, and moves into known obstacles when
+// rules.mask_known_obstacles is set, unless that would mask every move (a UAV boxed in by
+// known obstacles keeps its in-grid moves and hovers, a collision). The environment
+// (Env::LegalMask, on the UAV's CDM) and the UGV's shadow of a lost UAV (fault/, on the UGV's
+// broadcast CDM) use the same mask.
+//
+// Resolution: moves apply simultaneously. A move into an obstacle, onto the target of another
+// UAV, or a swap of two UAVs is blocked (the UAV hovers, a collision); a move onto the cell of
+// a blocked UAV is blocked too, to a fixed point; moves into cells being vacated succeed.
+// Failed UAVs are out of the airspace.
+#pragma once
+
+#include <cstdint>
+
+#include "sert/world/types.h"
+
+namespace sert::world {
+
+// Legal moves of a UAV at `p` on a rows x cols grid as a bit mask (bit m = Move m); `known`
+// is the CDM it decides on (rows * cols Cell values).
+uint8_t LegalMoves(int rows, int cols, Pos p, const uint8_t* known, bool mask_known_obstacles);
+
+}  // namespace sert::world
