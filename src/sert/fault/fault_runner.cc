@@ -77,8 +77,8 @@ FaultEpisode RunFaultEpisode(world::Env& env, world::Policy& policy, UgvHook* ug
     note_first_fault();
   }
   FaultEpisode out;
-  world::EpisodeMetrics& m = env.mutable_metrics();
-  planners::AddLowerBound(env, m);
+  planners::RecordLowerBound(env);
+  const world::EpisodeMetrics& m = env.metrics();
   out.metrics = m;
   for (int s : m.steps_disconnected) fm.steps_disconnected += s;
   if (ugv != nullptr) {

@@ -50,9 +50,15 @@ EpisodeMetrics RunEpisode(world::Env& env, world::Policy& policy, uint64_t seed,
     policy.EndStep(env);
     if (trace != nullptr) trace->OnStep(env);
   }
-  EpisodeMetrics& m = env.mutable_metrics();
+  RecordLowerBound(env);
+  return env.metrics();
+}
+
+void RecordLowerBound(world::Env& env) {
+  EpisodeMetrics m;
+  m.coverage_time_s = env.metrics().coverage_time_s;
   AddLowerBound(env, m);
-  return m;
+  env.RecordLowerBound(m.lb_steps, m.lb_s, m.lb_gap);
 }
 
 void AddLowerBound(const world::Env& env, EpisodeMetrics& m) {

@@ -55,6 +55,8 @@ class CsvTrace : public TraceSink {
 
 // Fills lb_steps, lb_s and lb_gap of `m` for the episode `env` just ran (lower_bound.h).
 void AddLowerBound(const world::Env& env, EpisodeMetrics& m);
+// The same, recorded in the env's own metrics (Env::RecordLowerBound).
+void RecordLowerBound(world::Env& env);
 
 // Runs one episode: env.Reset(seed), policy.BeginEpisode(env, PolicySeed(seed)), steps until
 // env.done(). Returns the metrics with the lower bound filled in (also stored in the env).

@@ -1,15 +1,25 @@
 // The coverage environment (DESIGN.md §2; paper §3): one episode of N UAVs covering a grid
-// under a UGV's coordination. Env is cheap to copy and owns all mutable state; the rules live
-// in private functions around the public Choose/Step, which check masks and record metrics.
+// under a UGV's coordination. Env is cheap to copy and owns all mutable state; it keeps the
+// OpenSpiel-style checked entry points (Choose, Step) and delegates each rule to the part
+// named after it:
+//   episode_layout.h        the map with random obstacles and the starts (§2 Starts; paper §5.1)
+//   moves_and_collisions.h  legal moves and the joint move resolution (§2 Moves; paper §3.1)
+//   sensing.h               coverage and obstacle sensing (§2 Obstacles; paper §3.1.1)
+//   radio_links.h           UGV and peer links, exchange groups (§2 Communication; paper §5.1)
+//   map_merge.h             the CDM and position exchange (§2 Communication; paper §3.1.1)
+//   prediction_layer.h      the UGV's SERT-DQN+ predictions (DESIGN.md §5; paper §4.5.2)
+//   faults.h                comm-loss windows and failures (§2 Faults; paper §5.7)
+//   rewards.h               the reward table (§2 Rewards; paper §3.2.3)
+//   episode_end.h           the episode end, mission time and metrics (§2; paper §3.1.2-3.1.3)
 //
 // A step runs in two phases. Decision: UAVs choose in index order with Choose(i, move);
 // UAV i sees the targets already chosen by UAVs j < i that it can hear (this is how the
-// paper's "target positions of other UAVs" enter the state). Resolution: Step() applies the
-// joint action simultaneously — moves into obstacles, onto the same target, or swaps are
-// blocked (the UAV hovers, a collision), a move onto a blocked UAV's cell is blocked too
-// (fixed point), moves into cells being vacated succeed. Then coverage, obstacle sensing,
-// rewards, the CDM exchange through the UGV (and peers), faults and the episode end.
-// Step() allocates nothing.
+// paper's "target positions of other UAVs" enter the state; others_view.h). Resolution:
+// Step() applies the joint action simultaneously — moves into obstacles, onto the same
+// target, or swaps are blocked (the UAV hovers, a collision), a move onto a blocked UAV's
+// cell is blocked too (fixed point), moves into cells being vacated succeed. Then coverage,
+// obstacle sensing, rewards, the CDM exchange through the UGV (and peers), faults and the
+// episode end. Step() allocates nothing.
 #pragma once
 
 #include <cstdint>
@@ -18,23 +28,22 @@
 #include <vector>
 
 #include "sert/core/rng.h"
+#include "sert/world/episode_end.h"
+#include "sert/world/episode_layout.h"
+#include "sert/world/faults.h"
 #include "sert/world/grid_map.h"
-#include "sert/world/grid_search.h"
+#include "sert/world/map_merge.h"
 #include "sert/world/metrics.h"
-#include "sert/world/start_layout.h"
+#include "sert/world/moves_and_collisions.h"
+#include "sert/world/prediction_layer.h"
+#include "sert/world/radio_links.h"
+#include "sert/world/rewards.h"
+#include "sert/world/sensing.h"
 #include "sert/world/world.h"
 
 namespace sert::world {
 
-// What happened to one UAV in the last step.
-struct UavStep {
-  Move action = Move::kUp;
-  bool acted = false;    // alive and chose a move
-  bool blocked = false;  // hovered: collision with an obstacle or a UAV
-  bool new_cell = false;
-  bool overlap = false;
-  float reward = 0;
-};
+// UavStep (what happened to one UAV in the last step) is in rewards.h.
 
 class Env {
  public:
@@ -53,7 +62,7 @@ class Env {
   // earlier.
   void Choose(int uav, Move move);
   // This step's chosen target of UAV j (kNoPos when not chosen yet or failed).
-  Pos PendingTarget(int uav) const { return pending_[static_cast<size_t>(uav)]; }
+  Pos PendingTarget(int uav) const { return moves_.pending(uav); }
 
   // ---- resolution ----
   // Applies the chosen moves; every alive UAV must have chosen. Returns the joint reward.
@@ -64,8 +73,8 @@ class Env {
   // ---- state ----
   const World& world() const { return *world_; }
   int num_uavs() const { return n_; }
-  int rows() const { return rows_; }
-  int cols() const { return cols_; }
+  int rows() const { return world_->rows(); }
+  int cols() const { return world_->cols(); }
   int step() const { return step_; }
   bool done() const { return done_; }
   bool success() const { return metrics_.success; }
@@ -76,43 +85,51 @@ class Env {
     return 1.0f - static_cast<float>(step_) / static_cast<float>(world_->max_steps());
   }
 
-  Pos pos(int uav) const { return pos_[static_cast<size_t>(uav)]; }
-  bool alive(int uav) const { return alive_[static_cast<size_t>(uav)] != 0; }
+  Pos pos(int uav) const { return fleet_.pos[static_cast<size_t>(uav)]; }
+  bool alive(int uav) const { return fleet_.alive[static_cast<size_t>(uav)] != 0; }
   int num_alive() const;
-  bool connected(int uav) const { return connected_[static_cast<size_t>(uav)] != 0; }
+  bool connected(int uav) const { return links_.connected(uav); }
   // Whether UAV i receives what UAV j sends this step (both linked to the UGV, or peers).
-  bool Hears(int i, int j) const;
+  bool Hears(int i, int j) const { return links_.Hears(i, j); }
   // Whether the UGV receives UAV j this step (directly or through peers linked to it).
-  bool UgvHears(int j) const {
-    return group_[static_cast<size_t>(j)] >= 0 && group_[static_cast<size_t>(j)] == ugv_group_;
-  }
+  bool UgvHears(int j) const { return links_.UgvHears(j); }
 
   // CDM of UAV i: its own observations merged with what it heard (cells are Cell values).
-  const uint8_t* cdm(int uav) const { return &cdm_[static_cast<size_t>(uav) * cells_]; }
+  const uint8_t* cdm(int uav) const { return maps_.cdm(uav); }
   // What UAV i gathered itself, never merged (the MADQN observation).
-  const uint8_t* self_cdm(int uav) const { return &self_cdm_[static_cast<size_t>(uav) * cells_]; }
+  const uint8_t* self_cdm(int uav) const { return maps_.self_cdm(uav); }
   // The UGV's merged CDM (the global state's map).
-  const uint8_t* ugv_cdm() const { return ugv_cdm_.data(); }
+  const uint8_t* ugv_cdm() const { return maps_.ugv_cdm(); }
   // Where UAV i believes UAV j is (kNoPos if j failed); i's own entry is its true position.
-  Pos KnownPos(int i, int j) const { return known_pos_[static_cast<size_t>(i * n_ + j)]; }
+  Pos KnownPos(int i, int j) const { return maps_.known_pos(i, j); }
   // Where the UGV believes UAV j is.
-  Pos UgvKnownPos(int j) const { return ugv_pos_[static_cast<size_t>(j)]; }
-  Pos ugv_cell() const { return ugv_cell_; }
+  Pos UgvKnownPos(int j) const { return maps_.ugv_pos(j); }
+  Pos ugv_cell() const { return links_.ugv_cell(); }
 
   // Ground truth.
-  const GridMap& truth() const { return truth_; }
-  bool Covered(Pos p) const { return covered_[static_cast<size_t>(truth_.Index(p))] != 0; }
-  int covered_count() const { return covered_count_; }
-  const std::vector<Pos>& starts() const { return starts_; }
+  const GridMap& truth() const { return layout_.truth(); }
+  bool Covered(Pos p) const { return coverage_.covered(truth().Index(p)); }
+  int covered_count() const { return coverage_.count(); }
+  const std::vector<Pos>& starts() const { return layout_.starts(); }
   // Cells that need coverage (free and reachable from a start).
-  bool NeedsCover(int index) const { return to_cover_[static_cast<size_t>(index)] != 0; }
+  bool NeedsCover(int index) const { return coverage_.needs_cover(index); }
 
-  const UavStep& last_step(int uav) const { return last_[static_cast<size_t>(uav)]; }
+  const UavStep& last_step(int uav) const { return fleet_.last[static_cast<size_t>(uav)]; }
   const EpisodeMetrics& metrics() const { return metrics_; }
+  // The coverage lower bound of this episode's layout, which the layers above compute
+  // (planners::CoverageLowerBound): the rollouts record it once the episode has ended
+  // (planners::RecordLowerBound). It is the only metric Env does not fill itself.
+  void RecordLowerBound(int lb_steps, double lb_s, double lb_gap) {
+    metrics_.lb_steps = lb_steps;
+    metrics_.lb_s = lb_s;
+    metrics_.lb_gap = lb_gap;
+  }
+  // Write access to every metric, for tests that set fields directly; the rollouts use
+  // RecordLowerBound.
   EpisodeMetrics& mutable_metrics() { return metrics_; }
 
   // Comm-loss schedule of this episode (scripted and drawn), for tests and traces.
-  bool InLossWindow(int uav, int step) const;
+  bool InLossWindow(int uav, int step) const { return faults_.InLossWindow(uav, step); }
 
   // ---- the UGV's prediction layer (SERT-DQN+ shadowing, fault/; paper §4.5.2) ----
   // The UGV may predict where a UAV it cannot hear flies. Predict(j, p) marks cell p covered
@@ -131,23 +148,17 @@ class Env {
   // read uncovered again where nobody covered them, and the UGV believes the position it last
   // heard. Throws InputError for a UAV that does not exist.
   void ClearPrediction(int uav);
-  bool Predicted(int uav, int cell) const {
-    return prediction_used_ && pred_[static_cast<size_t>(uav * cells_ + cell)] != 0;
-  }
-  Pos PredictedPos(int uav) const { return pred_pos_[static_cast<size_t>(uav)]; }
+  bool Predicted(int uav, int cell) const { return prediction_.Predicted(uav, cell); }
+  Pos PredictedPos(int uav) const { return prediction_.pos(uav); }
   // The UGV's belief of UAV j's position: its prediction if any, else the last one heard.
   Pos UgvBelievedPos(int j) const {
-    const Pos p = pred_pos_[static_cast<size_t>(j)];
-    return p.Valid() ? p : ugv_pos_[static_cast<size_t>(j)];
+    const Pos p = prediction_.pos(j);
+    return p.Valid() ? p : maps_.ugv_pos(j);
   }
   // What the UGV broadcast at the last exchange: ugv_cdm() plus the predicted cells.
-  const uint8_t* ugv_broadcast_cdm() const {
-    return prediction_used_ ? broadcast_cdm_.data() : ugv_cdm_.data();
-  }
+  const uint8_t* ugv_broadcast_cdm() const { return prediction_.broadcast_cdm(maps_.ugv_cdm()); }
   // Whether cell `cell` of UAV i's CDM reads covered only because of a broadcast prediction.
-  bool FromPrediction(int uav, int cell) const {
-    return prediction_used_ && from_pred_[static_cast<size_t>(uav * cells_ + cell)] != 0;
-  }
+  bool FromPrediction(int uav, int cell) const { return prediction_.FromPrediction(uav, cell); }
 
   // ---- leaving the mission (fault/: a UAV lost too long flies back to the UGV) ----
   // UAV `uav`, standing on the UGV's cell, hands its CDM over to the UGV and leaves the
@@ -155,87 +166,38 @@ class Env {
   // as failed. Called between steps; it ends the episode when no UAV is left (the step
   // before keeps its rewards). Throws InputError when it is not alive or not AtUgv.
   void Retire(int uav);
-  bool retired(int uav) const { return retired_[static_cast<size_t>(uav)] != 0; }
+  bool retired(int uav) const { return fleet_.retired[static_cast<size_t>(uav)] != 0; }
   // Whether a UAV at `p` is at the UGV: on its cell, or next to it when that cell is blocked.
   bool AtUgv(Pos p) const;
 
  private:
-  void DrawEpisodeLayout(Rng& rng);
-  // One draw of the random obstacles and the random starts (DrawEpisodeLayout's attempts).
-  void DrawLayoutOnce(Rng& rng, Rng& fixed_obstacle_rng);
-  void DrawFaults(Rng& rng);
-  void ComputeCellsToCover();
-  void ResolveMoves();
-  void CoverAndSense(int uav);
-  void UpdateLinks();
-  void Exchange();
-  void MergeGroupWithPredictions(const int* members, int count, bool with_ugv);
+  // The fleet's physical state: where each UAV is, whether it is in the mission, whether it
+  // left by returning to the UGV, and what happened to it in the last step.
+  struct FleetState {
+    std::vector<Pos> pos;
+    std::vector<uint8_t> alive;
+    std::vector<uint8_t> retired;
+    std::vector<UavStep> last;
+  };
+
+  void Sense(int uav);
   void ExchangeAndFail();
   bool ApplyFailures();  // true when a UAV failed
-  void Fail(int uav);
   void FinishEpisodeIfDone();
-  void AssignRewards();
-  int ReturnLegSteps() const;
-  float CoveredFraction() const;
 
   std::shared_ptr<const World> world_;
   int n_ = 0;
-  int rows_ = 0;
-  int cols_ = 0;
-  int cells_ = 0;
-
-  // Episode state.
-  GridMap truth_;
-  std::vector<Pos> starts_;
-  std::vector<uint8_t> covered_;
-  std::vector<uint8_t> to_cover_;
-  int covered_count_ = 0;
-  double step_return_ = 0;  // this step's joint reward in double (AssignRewards)
   int step_ = 0;
   bool done_ = false;
-  Pos ugv_cell_;
-
-  std::vector<Pos> pos_;
-  std::vector<Pos> pending_;
-  std::vector<Pos> target_;  // resolution scratch
-  std::vector<uint8_t> chose_;
-  std::vector<uint8_t> alive_;
-  std::vector<uint8_t> connected_;
-  std::vector<uint8_t> blocked_;
-  std::vector<int> group_;  // exchange group of each alive UAV (-1 failed)
-  int ugv_group_ = 0;
-  int cells_to_cover_ = 0;
-  std::vector<int> free_scratch_;
-  StartLayoutScratch layout_scratch_;
-  std::vector<uint8_t> flies_;  // per UAV: not failed before its first move
-  mutable GridBfs bfs_;         // cells to cover, the return leg
-  std::vector<uint8_t> cdm_;
-  std::vector<uint8_t> self_cdm_;
-  std::vector<uint8_t> ugv_cdm_;
-  std::vector<Pos> known_pos_;  // [i * N + j]
-  std::vector<Pos> ugv_pos_;
-  std::vector<UavStep> last_;
-  std::vector<uint8_t> retired_;
-
-  // The UGV's prediction layer (see Predict).
-  bool prediction_used_ = false;    // Predict was called in this episode
-  std::vector<uint8_t> pred_;       // [j * cells + c]: the UGV predicts j covered c
-  std::vector<Pos> pred_pos_;       // per UAV, kNoPos: no prediction
-  std::vector<uint8_t> from_pred_;  // [i * cells + c]: c is covered in CDM_i by a prediction only
-  std::vector<uint8_t> broadcast_cdm_;
-  std::vector<uint8_t> merge_scratch_;
-  std::vector<uint8_t> overlay_scratch_;
-
-  // Fault schedule of the episode.
-  struct Window {
-    int uav;
-    int start;
-    int end;
-  };
-  std::vector<Window> loss_windows_;
-  std::vector<int> fail_at_step_;      // per UAV, -1 none
-  std::vector<int> fail_after_cells_;  // per UAV, -1 none
-
+  FleetState fleet_;
+  EpisodeLayout layout_;
+  Coverage coverage_;
+  JointMove moves_;
+  RadioLinks links_;
+  SharedKnowledge maps_;
+  PredictionLayer prediction_;
+  FaultSchedule faults_;
+  EpisodeEnd end_;
   EpisodeMetrics metrics_;
 };
 

@@ -14,7 +14,9 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
+#include "sert/world/grid_map.h"
 #include "sert/world/types.h"
 
 namespace sert::world {
@@ -22,5 +24,31 @@ namespace sert::world {
 // Legal moves of a UAV at `p` on a rows x cols grid as a bit mask (bit m = Move m); `known`
 // is the CDM it decides on (rows * cols Cell values).
 uint8_t LegalMoves(int rows, int cols, Pos p, const uint8_t* known, bool mask_known_obstacles);
+
+// The moves chosen in one decision phase and their resolution. Buffers are sized once.
+class JointMove {
+ public:
+  void Resize(int uavs);
+  void Clear();  // a new decision phase: nobody has chosen
+
+  bool chose(int uav) const { return chose_[static_cast<size_t>(uav)] != 0; }
+  Pos pending(int uav) const { return pending_[static_cast<size_t>(uav)]; }
+  void Choose(int uav, Pos target) {
+    chose_[static_cast<size_t>(uav)] = 1;
+    pending_[static_cast<size_t>(uav)] = target;
+  }
+
+  // Resolves the chosen moves of the alive UAVs at `pos` on the ground truth `truth`.
+  void Resolve(const GridMap& truth, const std::vector<uint8_t>& alive,
+               const std::vector<Pos>& pos);
+  bool blocked(int uav) const { return blocked_[static_cast<size_t>(uav)] != 0; }
+  Pos target(int uav) const { return target_[static_cast<size_t>(uav)]; }
+
+ private:
+  std::vector<Pos> pending_;
+  std::vector<uint8_t> chose_;
+  std::vector<Pos> target_;  // resolution scratch
+  std::vector<uint8_t> blocked_;
+};
 
 }  // namespace sert::world

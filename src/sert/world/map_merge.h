@@ -1,0 +1,55 @@
+// What the UAVs and the UGV know, and the exchange that merges it (DESIGN.md §2
+// "Communication"; paper §3.1.1: "the CDMs are merged by taking the element-wise maximum").
+// Each UAV holds its CDM (what it sensed, merged with what it heard) and its own map (what it
+// sensed, never merged), and where it believes every other UAV is; the UGV holds its merged
+// CDM and the positions it last heard. At each exchange the members of a group (radio_links.h)
+// merge their CDMs by element-wise max, with the UGV's when the UGV is in the group, and
+// learn each other's positions, and, with the UGV, the UGV's belief of the others (its
+// prediction where it has one, prediction_layer.h). A failed or departed UAV leaves every
+// view. With the prediction layer on, the merge of prediction_layer.h runs instead.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sert/world/prediction_layer.h"
+#include "sert/world/radio_links.h"
+#include "sert/world/types.h"
+
+namespace sert::world {
+
+class SharedKnowledge {
+ public:
+  void Resize(int uavs, int cells);
+  void Reset();  // a new episode: nothing known
+
+  uint8_t* cdm(int uav) { return &cdm_[Row(uav)]; }
+  const uint8_t* cdm(int uav) const { return &cdm_[Row(uav)]; }
+  uint8_t* self_cdm(int uav) { return &self_cdm_[Row(uav)]; }
+  const uint8_t* self_cdm(int uav) const { return &self_cdm_[Row(uav)]; }
+  const uint8_t* ugv_cdm() const { return ugv_cdm_.data(); }
+  Pos known_pos(int i, int j) const { return known_pos_[static_cast<size_t>(i * uavs_ + j)]; }
+  Pos ugv_pos(int j) const { return ugv_pos_[static_cast<size_t>(j)]; }
+
+  // One exchange among the groups of `links`, the UAVs at `pos` (alive = 0: gone).
+  void Exchange(const RadioLinks& links, const std::vector<uint8_t>& alive,
+                const std::vector<Pos>& pos, PredictionLayer& prediction);
+  // UAV `uav` docks at the UGV: the UGV reads its CDM, except the cells it holds from a
+  // prediction (`pred_flags`, null: none).
+  void HandOver(int uav, const uint8_t* pred_flags);
+  // UAV `uav` leaves every view now.
+  void Forget(int uav);
+
+ private:
+  size_t Row(int uav) const { return static_cast<size_t>(uav) * static_cast<size_t>(cells_); }
+
+  int uavs_ = 0;
+  int cells_ = 0;
+  std::vector<uint8_t> cdm_;       // [i * cells + c]
+  std::vector<uint8_t> self_cdm_;  // [i * cells + c]
+  std::vector<uint8_t> ugv_cdm_;
+  std::vector<Pos> known_pos_;  // [i * N + j]
+  std::vector<Pos> ugv_pos_;
+};
+
+}  // namespace sert::world
