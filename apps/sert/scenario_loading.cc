@@ -76,7 +76,6 @@ ConfigSource LoadConfigSource(const ScenarioArgs& args) {
 }
 
 LoadedScenario BuildScenario(const ConfigSource& src, world::ScenarioConfig cfg) {
-  world::ValidateScenario(cfg);
   LoadedScenario out;
   out.world = world::World::Make(cfg, src.base_dir);
   out.config = std::move(cfg);

@@ -55,7 +55,8 @@ struct LoadedScenario {
   std::string name;
 };
 
-// Validates `cfg` and builds its World, resolving the map against the source's folder.
+// Builds the World of `cfg` (World::Make validates it), resolving the map against the
+// source's folder.
 LoadedScenario BuildScenario(const ConfigSource& src, world::ScenarioConfig cfg);
 
 // LoadConfigSource + ReadConfig<ScenarioConfig> + BuildScenario.

@@ -226,8 +226,7 @@ nlohmann::json ExecuteRun(const ExperimentSpec& spec, const Size& size, const Ru
   const auto t_eval = std::chrono::steady_clock::now();
 
   // ---- evaluate on fresh seeded episodes ----
-  world::ValidateScenario(eval_cfg.scenario);
-  const auto world = world::World::Make(eval_cfg.scenario);
+  const auto world = world::World::Make(eval_cfg.scenario);  // validates the scenario
   Evaluator evaluator(mode, train_dir, eval_cfg.scenario, *world);
   world::Env env(world);
   const double dt = world->dt_s();

@@ -138,8 +138,7 @@ void ValidateSpec(const ExperimentSpec& spec) {
         RunKey k{static_cast<int>(c), algo, 0, spec.conditions[c].key + "__" + algo};
         for (const train::RunConfig& cfg :
              {TrainConfigOf(spec, size, k), EvalConfigOf(spec, size, k)}) {
-          world::ValidateScenario(cfg.scenario);
-          world::World::Make(cfg.scenario);
+          world::World::Make(cfg.scenario);  // validates the scenario
         }
       }
     }

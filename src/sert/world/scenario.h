@@ -214,7 +214,8 @@ struct ScenarioConfig {
 };
 
 // Cross-field checks that do not need the map (preset consistency, fault specs against the
-// fleet size, random-window bounds). Throws InputError naming the key.
+// fleet size, random-window bounds). Throws InputError naming the key. World::Make runs it
+// first: every scenario is checked once, where its config becomes a world.
 void ValidateScenario(const ScenarioConfig& cfg);
 
 }  // namespace sert::world
