@@ -51,8 +51,12 @@ class TraceTest(TempDirCase):
         py = python_trace(env, planner, seed, episodes)
         self.assertGreater(len(cli), 0)
         self.assertEqual(len(py), len(cli))
+        # The Python rows carry the trace's first ten columns (episode .. covered); the columns
+        # after them are the viewer's (issue 17), checked by its own tests.
+        base = list(cli[0].keys())[:10]
+        self.assertEqual(list(py[0].keys()), base)
         for a, b in zip(py, cli):
-            self.assertEqual(a, b)
+            self.assertEqual(a, {k: b[k] for k in base})
         # And sert.evaluate gives metrics.csv's columns, episode for episode.
         metrics = read_csv(os.path.join(out, "metrics.csv"))
         cols = sert.evaluate(planner=planner, preset=preset, overrides=list(overrides),

@@ -61,12 +61,30 @@ class GoldenOutputs : public ::testing::Test {
   }
   std::string Stderr() const { return Slurp(dir_ / "stderr"); }
 
-  // The hash of the trace of `sert simulate ARGS --trace`.
+  // The hash of the trace of `sert simulate ARGS --trace`, over its first ten columns (episode
+  // to covered: the columns the hashes were recorded with; the viewer's columns after them,
+  // issue 17, are pinned by the viewer's tests).
   uint64_t TraceHash(const std::string& name, const std::string& args) {
     const fs::path trace = dir_ / (name + ".csv");
     EXPECT_EQ(Run("simulate " + args + " --out " + name + " --trace '" + trace.string() + "'"), 0)
         << Stderr();
-    return Fnv1a(Slurp(trace));
+    return Fnv1a(FirstColumns(Slurp(trace), 10));
+  }
+
+  // Each line of `csv` cut before its `n`-th comma (the first n columns; no quoted commas
+  // there).
+  static std::string FirstColumns(const std::string& csv, int n) {
+    std::string out;
+    std::istringstream lines(csv);
+    for (std::string line; std::getline(lines, line);) {
+      size_t end = 0;
+      for (int k = 0; k < n && end != std::string::npos; ++k) {
+        end = line.find(',', k == 0 ? 0 : end + 1);
+      }
+      out += line.substr(0, end);
+      out += '\n';
+    }
+    return out;
   }
 
   fs::path dir_;
