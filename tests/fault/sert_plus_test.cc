@@ -252,7 +252,9 @@ TEST(SertPlus, AUavLostBeforeTheUgvFirstHearsItIsLeftOutUntilHeard) {
     }
     env.Choose(1, policy.Act(env, 1));
     policy.BeforeStep(env, returning);
-    if (never_heard) EXPECT_FALSE(env.PredictedPos(1).Valid()) << "step " << t;
+    if (never_heard) {
+      EXPECT_FALSE(env.PredictedPos(1).Valid()) << "step " << t;
+    }
     env.Step();
     policy.EndStep(env);
     predicted_after_contact |= env.PredictedPos(1).Valid();

@@ -40,7 +40,8 @@ inline std::string WriteTempFile(const std::string& name, const std::string& tex
 }
 
 inline std::string SharedMap(const std::string& name) {
-  return std::string(SERT_MAPS_DIR) + "/" + name;
+  // (A path join: GCC 12 at -O1 warns falsely, -Warray-bounds, on literal + string + string.)
+  return (std::filesystem::path(SERT_MAPS_DIR) / name).string();
 }
 
 // A scenario on `map_file` with no random obstacles and no faults; the endurance is long
