@@ -9,7 +9,6 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstddef>
 #include <vector>
 
@@ -26,29 +25,37 @@ void* __libc_realloc(void* p, size_t size);
 void __libc_free(void* p);
 }
 
+// The replacements run from the first allocation on, before a sanitizer's runtime is set up
+// (the dynamic loader allocates while ASan installs its interceptors): they touch the flags
+// through compiler builtins only (no function call, which an unoptimized instrumented build
+// would make) and are not instrumented themselves.
+#define SERT_UNINSTRUMENTED __attribute__((no_sanitize("address", "undefined")))
+
 namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+bool g_counting = false;  // read and written with __atomic builtins
+long g_allocations = 0;
+SERT_UNINSTRUMENTED inline void Count() {
+  if (__atomic_load_n(&g_counting, __ATOMIC_RELAXED)) {
+    __atomic_fetch_add(&g_allocations, 1, __ATOMIC_RELAXED);
+  }
 }
 }  // namespace
 
 // glibc lets a program replace malloc by defining these four (glibc manual, "Replacing
 // malloc"); memalign and friends stay glibc's, and all of them share one heap.
-extern "C" void* malloc(size_t size) {
+extern "C" SERT_UNINSTRUMENTED void* malloc(size_t size) {
   Count();
   return __libc_malloc(size);
 }
-extern "C" void* calloc(size_t n, size_t size) {
+extern "C" SERT_UNINSTRUMENTED void* calloc(size_t n, size_t size) {
   Count();
   return __libc_calloc(n, size);
 }
-extern "C" void* realloc(void* p, size_t size) {
+extern "C" SERT_UNINSTRUMENTED void* realloc(void* p, size_t size) {
   Count();
   return __libc_realloc(p, size);
 }
-extern "C" void free(void* p) { __libc_free(p); }
+extern "C" SERT_UNINSTRUMENTED void free(void* p) { __libc_free(p); }
 
 namespace sert::nn {
 namespace {
@@ -59,11 +66,11 @@ using testutil::RandomPlanes;
 // Allocations made while f runs.
 template <typename F>
 long AllocationsDuring(F&& f) {
-  g_allocations = 0;
-  g_counting = true;
+  __atomic_store_n(&g_allocations, 0, __ATOMIC_SEQ_CST);
+  __atomic_store_n(&g_counting, true, __ATOMIC_SEQ_CST);
   f();
-  g_counting = false;
-  return g_allocations.load();
+  __atomic_store_n(&g_counting, false, __ATOMIC_SEQ_CST);
+  return __atomic_load_n(&g_allocations, __ATOMIC_SEQ_CST);
 }
 
 // Under AddressSanitizer the sanitizer's runtime may own malloc, so that the definitions
