@@ -18,19 +18,15 @@
 #include <sstream>
 #include <string>
 
+#include "common/sert_process.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kSert = SERT_BINARY_DIR "/apps/sert/sert";
+const std::string& kSert = sert::testutil::kSertBinary;
+using sert::testutil::Slurp;
 const std::string kModel = SERT_SOURCE_DIR "/models/paper-small";
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 uint64_t Fnv1a(const std::string& bytes) {
   uint64_t h = 0xcbf29ce484222325ULL;
@@ -41,25 +37,9 @@ uint64_t Fnv1a(const std::string& bytes) {
   return h;
 }
 
-class GoldenOutputs : public ::testing::Test {
+class GoldenOutputs : public sert::testutil::SertProcess {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(fs::exists(kSert)) << kSert << " is missing: build the sert target first";
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("sert_golden_" + std::string(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs `sert ARGS` in the test's folder; returns the exit code.
-  int Run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" + kSert + "' " + args + " >'" +
-                            (dir_ / "stdout").string() + "' 2>'" + (dir_ / "stderr").string() + "'";
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string Stderr() const { return Slurp(dir_ / "stderr"); }
+  std::string Stderr() const { return err_; }
 
   // The hash of the trace of `sert simulate ARGS --trace`, over its first ten columns (episode
   // to covered: the columns the hashes were recorded with; the viewer's columns after them,
@@ -86,8 +66,6 @@ class GoldenOutputs : public ::testing::Test {
     }
     return out;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(GoldenOutputs, PlannerTracesMatchTheRecordedBytes) {

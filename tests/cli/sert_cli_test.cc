@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/sert_process.h"
 #include "sert/core/config.h"
 #include "sert/world/scenario.h"
 
@@ -21,15 +22,9 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
 
-const std::string kSert = SERT_BINARY_DIR "/apps/sert/sert";
+const std::string& kSert = sert::testutil::kSertBinary;
+using sert::testutil::Slurp;
 const std::string kMaps = SERT_MAPS_DIR;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;
@@ -38,27 +33,8 @@ std::vector<std::string> Lines(const std::string& text) {
   return lines;
 }
 
-class SertCli : public ::testing::Test {
+class SertCli : public sert::testutil::SertProcess {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(fs::exists(kSert)) << kSert << " is missing: build the sert target first";
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("sert_cli_" + std::string(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs `sert ARGS`; returns the exit code and keeps stdout and stderr.
-  int Run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" + kSert + "' " + args + " >'" +
-                            (dir_ / "stdout").string() + "' 2>'" + (dir_ / "stderr").string() + "'";
-    const int status = std::system(cmd.c_str());
-    out_ = Slurp(dir_ / "stdout");
-    err_ = Slurp(dir_ / "stderr");
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
   // Expects exit code 2 and exactly one line `sert: error: ...` on stderr.
   void ExpectInputError(const std::string& args, const std::string& fragment) {
     SCOPED_TRACE(args);
@@ -73,10 +49,6 @@ class SertCli : public ::testing::Test {
     std::ofstream(dir_ / name) << text;
     return (dir_ / name).string();
   }
-
-  fs::path dir_;
-  std::string out_;
-  std::string err_;
 };
 
 TEST_F(SertCli, SimulateGreedyOnPaperSmall) {

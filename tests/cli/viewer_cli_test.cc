@@ -11,20 +11,16 @@
 #include <sstream>
 #include <string>
 
+#include "common/sert_process.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-const std::string kSert = SERT_BINARY_DIR "/apps/sert/sert";
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+const std::string& kSert = sert::testutil::kSertBinary;
+using sert::testutil::Slurp;
 
 // The episode JSON a viewer page embeds.
 nlohmann::json PageData(const std::string& page) {
@@ -35,25 +31,8 @@ nlohmann::json PageData(const std::string& page) {
   return nlohmann::json::parse(page.substr(a + open.size(), b - a - open.size()));
 }
 
-class ViewerCli : public ::testing::Test {
+class ViewerCli : public sert::testutil::SertProcess {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(fs::exists(kSert)) << kSert << " is missing: build the sert target first";
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("sert_viewer_cli_" + std::string(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  int Run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" + kSert + "' " + args + " >'" +
-                            (dir_ / "stdout").string() + "' 2>'" + (dir_ / "stderr").string() + "'";
-    const int status = std::system(cmd.c_str());
-    out_ = Slurp(dir_ / "stdout");
-    err_ = Slurp(dir_ / "stderr");
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
   void ExpectInputError(const std::string& args, const std::string& fragment) {
     SCOPED_TRACE(args);
     EXPECT_EQ(Run(args), 2) << err_;
@@ -61,10 +40,6 @@ class ViewerCli : public ::testing::Test {
     EXPECT_THAT(err_, StartsWith("sert: error: "));
     EXPECT_THAT(err_, HasSubstr(fragment));
   }
-
-  fs::path dir_;
-  std::string out_;
-  std::string err_;
 };
 
 TEST_F(ViewerCli, RenderOfAPlannerShowsTheStepsViewShowsFromItsTrace) {
