@@ -24,7 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string& kSert = sert::testutil::kSertBinary;
 using sert::testutil::Slurp;
 const std::string kModel = SERT_SOURCE_DIR "/models/paper-small";
 

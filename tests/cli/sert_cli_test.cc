@@ -22,7 +22,6 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
 
-const std::string& kSert = sert::testutil::kSertBinary;
 using sert::testutil::Slurp;
 const std::string kMaps = SERT_MAPS_DIR;
 

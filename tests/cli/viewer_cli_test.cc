@@ -19,7 +19,6 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-const std::string& kSert = sert::testutil::kSertBinary;
 using sert::testutil::Slurp;
 
 // The episode JSON a viewer page embeds.
