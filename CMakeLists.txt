@@ -10,7 +10,8 @@ option(SERT_WERROR "Treat warnings in project code as errors" OFF)
 option(SERT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SERT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SERT_FUZZ "Build the libFuzzer targets (clang; the asan preset turns it on)" OFF)
-option(SERT_PCH "Precompile the heavy library headers once per target" ON)
+option(SERT_PCH "Precompile the heavy library headers once per group of targets" ON)
+option(SERT_UNITY "Compile the test suites, the sert program, the experiments layer and the Python module as one translation unit each" ON)
 set(SERT_TEST_COMPILE_OPTIONS "" CACHE STRING
     "Extra compile options of the test suites only (the asan preset: -O0)")
 
@@ -33,9 +34,35 @@ endif()
 set(SERT_PCH_HEADERS <algorithm> <array> <cstdint> <functional> <map> <memory> <optional>
     <string> <string_view> <unordered_map> <utility> <vector> <Eigen/Dense> <fmt/format.h>
     <nlohmann/json.hpp>)
+# sert_precompile(TARGET [GROUP NAME] [EXTRA HEADERS...]): the targets of one GROUP compile
+# with the same flags and definitions, so the first one's header is built and the others
+# reuse it (REUSE_FROM): one header per group instead of one per target, which was about a
+# quarter of a fresh build's compile time (28 headers at 10-15 s each).
 function(sert_precompile target)
-  if(SERT_PCH)
-    target_precompile_headers(${target} PRIVATE ${SERT_PCH_HEADERS} ${ARGN})
+  cmake_parse_arguments(P "" "GROUP" "" ${ARGN})
+  if(NOT SERT_PCH)
+    return()
+  endif()
+  if(P_GROUP)
+    get_property(first GLOBAL PROPERTY SERT_PCH_GROUP_${P_GROUP})
+    if(first)
+      target_precompile_headers(${target} REUSE_FROM ${first})
+      return()
+    endif()
+    set_property(GLOBAL PROPERTY SERT_PCH_GROUP_${P_GROUP} ${target})
+  endif()
+  target_precompile_headers(${target} PRIVATE ${SERT_PCH_HEADERS} ${P_UNPARSED_ARGUMENTS})
+endfunction()
+
+# sert_unity(TARGET): one translation unit for the whole target (SERT_UNITY). For targets whose
+# files are light glue over header-only libraries (CLI11 2.1, nlohmann-json, fmt, pybind11,
+# GoogleTest): each file compiled those templates again, and their optimisation and code
+# generation, not our code, was most of a fresh build. Off (`-DSERT_UNITY=OFF`, as `make lint`
+# configures) every file compiles alone again, which also checks that each includes what it
+# uses.
+function(sert_unity target)
+  if(SERT_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
 endfunction()
 

@@ -74,10 +74,12 @@ package: build
 bench: build
 	@scripts/run-bench build/release
 
+# clang-tidy reads the compile commands of a tree configured without unity builds (one entry
+# per source file); nothing is built there.
 lint: deps
-	@cmake --preset release >/dev/null
+	@cmake --preset release -B build/lint -DSERT_UNITY=OFF >/dev/null
 	@files=$$(git ls-files '*.h' '*.cc'); clang-format --dry-run --Werror $$files
-	@files=$$(git ls-files 'src/*.cc' 'apps/*.cc'); clang-tidy -p build/release --quiet $$files
+	@files=$$(git ls-files 'src/*.cc' 'apps/*.cc'); clang-tidy -p build/lint --quiet $$files
 
 format:
 	@clang-format -i $$(git ls-files '*.h' '*.cc')

@@ -36,11 +36,12 @@ set_target_properties(sert_python_module PROPERTIES
   OUTPUT_NAME _sert
   LIBRARY_OUTPUT_DIRECTORY ${SERT_PYTHON_DIR}/sert
   POSITION_INDEPENDENT_CODE ON)
+sert_unity(sert_python_module)  # pybind11 again in each binding file: 10 files, 95 CPU-s; as one, 38 s
 
 # The static libraries go into a shared object: they need position-independent code. Without
 # semantic interposition the compiler still inlines and calls directly across functions, as
 # it does for the executables' default -fPIE, so the C++ programs keep their speed.
-foreach(layer core world planners nn replay agents fault train)
+foreach(layer ${SERT_PIC_LAYERS})
   set_target_properties(sert_${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_compile_options(sert_${layer} PRIVATE -fno-semantic-interposition)
 endforeach()

@@ -14,12 +14,21 @@ function(sert_test_suite folder label)
   target_link_libraries(${target} PRIVATE ${S_DEPS} GTest::gtest GTest::gtest_main GTest::gmock sert_warnings)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # common/ helpers
   target_compile_options(${target} PRIVATE ${SERT_TEST_COMPILE_OPTIONS})
-  sert_precompile(${target} <gtest/gtest.h> <gmock/gmock.h>)
+  sert_unity(${target})  # GoogleTest's and gmock's templates once per suite, not per file
+  sert_precompile(${target} GROUP tests <gtest/gtest.h> <gmock/gmock.h>)
   target_compile_definitions(${target} PRIVATE
     SERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SERT_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps"
     SERT_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+  # COST orders a parallel ctest on a fresh build (no CTestCostData.txt yet): the long
+  # convergence trainings start first, not last with one core idle behind them.
+  set(cost 1)
+  if(label STREQUAL "convergence")
+    set(cost 1000)
+  elseif(label STREQUAL "experiments")
+    set(cost 10)
+  endif()
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label} COST ${cost})
 endfunction()
 
 sert_test_suite(core unit DEPS sert_core)
@@ -52,7 +61,7 @@ if(TARGET sert)
            COMMAND ${SERT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_browser_test.py
                    $<TARGET_FILE:sert> ${CMAKE_CURRENT_BINARY_DIR}/browser)
   set_tests_properties(Browser.ViewerShowsTheTraceAtEveryProbedStep
-                       PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600)
+                       PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600 COST 30)
 endif()
 
 # The installed tree (cmake --install) runs on its own, away from the source tree.
@@ -61,7 +70,7 @@ if(TARGET sert)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_COMMAND}
                    ${PROJECT_BINARY_DIR})
   set_tests_properties(Install.InstalledSertRunsAnExperimentFromAnyFolder
-                       PROPERTIES LABELS experiments)
+                       PROPERTIES LABELS experiments COST 20)
 endif()
 
 # The Slurm path (scripts/slurm-fig14.sh) on a one-node Slurm started by the test itself:
@@ -73,5 +82,5 @@ if(TARGET sert AND SERT_SLURMCTLD AND SERT_MUNGED)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_fig14_test.sh ${PROJECT_SOURCE_DIR}
                    $<TARGET_FILE:sert>)
   set_tests_properties(Slurm.Fig14ArrayMergesToTheUnshardedResult
-                       PROPERTIES LABELS slurm TIMEOUT 1500)
+                       PROPERTIES LABELS slurm TIMEOUT 1500 COST 40)
 endif()

@@ -66,15 +66,6 @@ void ApplyFaultsFile(ConfigSource& src, const std::string& file,
   }
 }
 
-nlohmann::json ConfigJson(world::ScenarioConfig cfg) {
-  toml::table t;
-  config::Writer w(t);
-  cfg.Visit(w);
-  std::ostringstream ss;
-  ss << toml::json_formatter{t};
-  return nlohmann::json::parse(ss.str());
-}
-
 std::string MetricsWithFaultsCsv(const std::vector<fault::FaultEpisode>& episodes,
                                  uint64_t run_seed) {
   std::vector<world::EpisodeMetrics> base;

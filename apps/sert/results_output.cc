@@ -16,8 +16,6 @@
 
 namespace sert::cli {
 
-namespace {
-
 nlohmann::json ConfigJson(world::ScenarioConfig cfg) {
   toml::table t;
   config::Writer w(t);
@@ -26,8 +24,6 @@ nlohmann::json ConfigJson(world::ScenarioConfig cfg) {
   ss << toml::json_formatter{t};
   return nlohmann::json::parse(ss.str());
 }
-
-}  // namespace
 
 void CheckTraceFile(const std::string& trace_file, const std::string& out_dir) {
   namespace fs = std::filesystem;

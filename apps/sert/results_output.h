@@ -29,6 +29,9 @@ struct RolloutRequest {
 // into `out_dir` (metrics.csv, summary.json, config.toml, the lock), before any work.
 void CheckTraceFile(const std::string& trace_file, const std::string& out_dir);
 
+// The resolved scenario config as JSON (summary.json's "config").
+nlohmann::json ConfigJson(world::ScenarioConfig cfg);
+
 // metrics.csv text for `episodes` of a run with `run_seed`.
 std::string MetricsCsv(const std::vector<world::EpisodeMetrics>& episodes, uint64_t run_seed);
 

@@ -1,5 +1,8 @@
 # One static library per layer (DESIGN.md §1); a layer links only the layers below it.
 set(SERT_LAYERS "")
+# The layers the Python module links (python/CMakeLists.txt compiles them position-independent):
+# their precompiled header is shared among them; the others share the programs' (same flags).
+set(SERT_PIC_LAYERS core world planners nn replay agents fault train CACHE INTERNAL "")
 function(sert_layer name)
   cmake_parse_arguments(L "" "" "DEPS;LIBS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cc)
@@ -11,7 +14,11 @@ function(sert_layer name)
   if(srcs)
     target_include_directories(sert_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
     target_link_libraries(sert_${name} PUBLIC ${L_DEPS} ${L_LIBS} PRIVATE sert_warnings)
-    sert_precompile(sert_${name})
+    if(name IN_LIST SERT_PIC_LAYERS)
+      sert_precompile(sert_${name} GROUP pic_layers)
+    else()
+      sert_precompile(sert_${name} GROUP programs)
+    endif()
   else()
     target_include_directories(sert_${name} INTERFACE ${PROJECT_SOURCE_DIR}/src)
     target_link_libraries(sert_${name} INTERFACE ${L_DEPS} ${L_LIBS})
@@ -28,6 +35,7 @@ sert_layer(agents DEPS sert_nn sert_replay sert_planners)
 sert_layer(fault DEPS sert_agents)
 sert_layer(train DEPS sert_fault)
 sert_layer(experiments DEPS sert_train)
+sert_unity(sert_experiments)  # glue over JSON, TOML and fmt: 13 files, 76 CPU-s; as one, 29 s
 # The episode viewer: viewer.html with viewer.css and viewer.js inlined is compiled in
 # (viewer_template.cc, generated; CMake configures again when one of them changes).
 sert_layer(viz DEPS sert_core)

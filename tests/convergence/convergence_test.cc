@@ -1,8 +1,11 @@
-// Learning quality (issue 3; paper §5.2, Table 2): SERT-DQN trained with the `tuned` learner
-// preset on `paper-small` covers the area in at least 95 % of 100 fresh evaluation episodes,
-// and its mean coverage time beats MADQN's (same preset, same budget) on the same evaluation
-// seeds. Fixed seeds: the result is a pure function of the code. Release build only (the
-// `convergence` ctest label); the two trainings run side by side, one core each.
+// Learning quality (issues 3 and 13; paper §5.2, Table 2): SERT-DQN trained with the default
+// learner preset (`strong`) on `paper-small` covers the area in at least 95 % of 100 fresh
+// evaluation episodes, and its mean coverage time beats MADQN's (same preset, same budget) on
+// the same evaluation seeds. Measured here with these seeds: 100 % and 162.8 s against
+// MADQN's 50 % and 1155 s after 800 episodes (500 episodes gave 98 %, too near the bound;
+// `tuned` needed 1500 episodes and 2.5x the CPU). Fixed seeds: the result is a pure function
+// of the code. Release build only (the `convergence` ctest label); the two trainings run side
+// by side, one core each.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "sert/agents/learner_presets.h"
 #include "sert/planners/rollout.h"
 #include "sert/train/evaluate.h"
 #include "sert/train/run_config.h"
@@ -23,7 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kEpisodes = 1500;
+constexpr int kEpisodes = 800;
 constexpr int kEvalEpisodes = 100;
 constexpr uint64_t kTrainSeed = 1;
 constexpr uint64_t kEvalSeed = 7;
@@ -35,8 +39,8 @@ struct Outcome {
   double mean_overlap = 0;
 };
 
-RunConfig TunedRun(const std::string& algo) {
-  RunConfig cfg = PresetRunConfig("paper-small", "tuned");
+RunConfig DefaultRun(const std::string& algo) {
+  RunConfig cfg = PresetRunConfig("paper-small", agents::kDefaultLearnerPreset);
   cfg.learner.algo = algo;
   cfg.train.episodes = kEpisodes;
   cfg.train.seed = kTrainSeed;
@@ -49,7 +53,7 @@ Outcome TrainAndEvaluate(const std::string& algo) {
   const fs::path dir = fs::path(SERT_BINARY_DIR) / "convergence" / algo;
   fs::remove_all(dir);
   fs::create_directories(dir.parent_path());
-  const RunConfig cfg = TunedRun(algo);
+  const RunConfig cfg = DefaultRun(algo);
   TrainOptions options;
   options.progress = false;
   const TrainOutcome trained = Train(cfg, "", dir.string(), options);
@@ -71,9 +75,10 @@ Outcome TrainAndEvaluate(const std::string& algo) {
   o.mean_coverage_s /= n;
   o.mean_gap /= n;
   o.mean_overlap /= n;
-  std::cout << algo << " (" << kEpisodes << " episodes, tuned): success " << 100 * o.success_rate
-            << " %, coverage " << o.mean_coverage_s << " s, overlap " << o.mean_overlap
-            << " cells, gap " << o.mean_gap << "  [" << trained.wall_s << " s training]\n";
+  std::cout << algo << " (" << kEpisodes << " episodes, " << agents::kDefaultLearnerPreset
+            << "): success " << 100 * o.success_rate << " %, coverage " << o.mean_coverage_s
+            << " s, overlap " << o.mean_overlap << " cells, gap " << o.mean_gap << "  ["
+            << trained.wall_s << " s training]\n";
   return o;
 }
 

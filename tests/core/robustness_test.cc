@@ -133,7 +133,7 @@ TEST(SetOverride, AHugeValueIsCutInTheMessage) {
   EXPECT_LT(msg.size(), 600u);
 }
 
-SafetensorsFile Sample() {
+SafetensorsFile SmallSafetensors() {
   SafetensorsFile f;
   f.metadata = {{"train_steps", "12"}};
   f.tensors["w"] = SafetensorsTensor::FromF32({2, 2}, std::vector<float>{1, 2, 3, 4});
@@ -142,20 +142,20 @@ SafetensorsFile Sample() {
 }
 
 TEST(SafetensorsChecksums, RoundTripIsChecksummedAndKeysAreHidden) {
-  const SafetensorsFile g = ParseSafetensors(SerializeSafetensors(Sample()), "m");
+  const SafetensorsFile g = ParseSafetensors(SerializeSafetensors(SmallSafetensors()), "m");
   EXPECT_TRUE(g.checksummed);
-  EXPECT_EQ(g.metadata, Sample().metadata);
+  EXPECT_EQ(g.metadata, SmallSafetensors().metadata);
 }
 
 TEST(SafetensorsChecksums, AFlippedBitInTensorDataIsFound) {
-  std::string bytes = SerializeSafetensors(Sample());
+  std::string bytes = SerializeSafetensors(SmallSafetensors());
   bytes[bytes.size() - 3] ^= 0x01;  // inside tensor 'w' (stored after 'b')
   EXPECT_THAT(InputErrorOf([&] { ParseSafetensors(bytes, "m.safetensors"); }),
               HasSubstr("tensor 'w' fails its checksum"));
 }
 
 TEST(SafetensorsChecksums, AnEditedMetadataValueIsFound) {
-  std::string bytes = SerializeSafetensors(Sample());
+  std::string bytes = SerializeSafetensors(SmallSafetensors());
   const size_t at = bytes.find("\"12\"");
   ASSERT_NE(at, std::string::npos);
   bytes[at + 1] = '9';  // train_steps 92

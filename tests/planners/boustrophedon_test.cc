@@ -10,6 +10,7 @@
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 #include "test_util.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
@@ -21,7 +22,7 @@ using world::Env;
 using world::ScenarioConfig;
 using world::World;
 
-Pos P(int r, int c) { return {static_cast<int16_t>(r), static_cast<int16_t>(c)}; }
+using testutil::P;
 
 TEST(Boustrophedon, StripsFollowTheSnakeOrder) {
   const world::GridMap map = world::ParseMap("....\n....\n....\n", "open");
@@ -65,7 +66,7 @@ TEST(Boustrophedon, RoutesPartitionTheReachableCells) {
   EXPECT_EQ(static_cast<int>(seen.size()), env.metrics().cells_to_cover);
 }
 
-void ExpectFullCoverage(const ScenarioConfig& cfg, int episodes, uint64_t run_seed) {
+void ExpectBoustrophedonCovers(const ScenarioConfig& cfg, int episodes, uint64_t run_seed) {
   Env env(World::Make(cfg));
   BoustrophedonPolicy policy;
   for (int k = 0; k < episodes; ++k) {
@@ -77,15 +78,15 @@ void ExpectFullCoverage(const ScenarioConfig& cfg, int episodes, uint64_t run_se
 }
 
 TEST(Boustrophedon, CoversPaperPresets) {
-  ExpectFullCoverage(PresetConfig("paper-small"), 100, 1);
-  ExpectFullCoverage(PresetConfig("paper-large"), 30, 2);
+  ExpectBoustrophedonCovers(PresetConfig("paper-small"), 100, 1);
+  ExpectBoustrophedonCovers(PresetConfig("paper-large"), 30, 2);
 }
 
 TEST(Boustrophedon, CoversSharedMaps) {
-  ExpectFullCoverage(MapScenario(SharedMap("floor_small.map"), 2), 10, 3);
-  ExpectFullCoverage(MapScenario(SharedMap("real.map"), 3), 20, 4);
-  ExpectFullCoverage(MapScenario(SharedMap("terrain_small.map"), 4), 10, 5);
-  ExpectFullCoverage(MapScenario(SharedMap("floor_medium.map"), 3), 3, 6);
+  ExpectBoustrophedonCovers(MapScenario(SharedMap("floor_small.map"), 2), 10, 3);
+  ExpectBoustrophedonCovers(MapScenario(SharedMap("real.map"), 3), 20, 4);
+  ExpectBoustrophedonCovers(MapScenario(SharedMap("terrain_small.map"), 4), 10, 5);
+  ExpectBoustrophedonCovers(MapScenario(SharedMap("floor_medium.map"), 3), 3, 6);
 }
 
 TEST(Boustrophedon, CoversRandomObstacleMaps) {

@@ -7,6 +7,7 @@
 #include "sert/planners/greedy.h"
 #include "sert/planners/rollout.h"
 #include "test_util.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
@@ -15,7 +16,7 @@ using world::Env;
 using world::Move;
 using world::World;
 
-Pos P(int r, int c) { return {static_cast<int16_t>(r), static_cast<int16_t>(c)}; }
+using testutil::P;
 
 std::shared_ptr<const World> MapWorld(const std::string& text) {
   return World::Make(test::MapScenario(test::WriteTempFile("map.txt", text), 1));

@@ -19,6 +19,7 @@
 #include "sert/planners/lower_bound.h"
 #include "sert/world/env.h"
 #include "test_util.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
@@ -29,14 +30,7 @@ using world::Move;
 using world::Pos;
 using world::World;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using testutil::ErrorOf;
 
 ExactRequest RequestFor(const Env& env) {
   ExactRequest r;

@@ -21,7 +21,7 @@ using world::ScenarioConfig;
 using world::World;
 
 // Runs `episodes` greedy episodes and expects success and a valid lower bound in each.
-void ExpectFullCoverage(const ScenarioConfig& cfg, int episodes, uint64_t run_seed) {
+void ExpectGreedyCovers(const ScenarioConfig& cfg, int episodes, uint64_t run_seed) {
   Env env(World::Make(cfg));
   GreedyPolicy greedy;
   for (int k = 0; k < episodes; ++k) {
@@ -47,14 +47,14 @@ TEST(Greedy, PaperSmallAlwaysSucceedsOver200Episodes) {
   EXPECT_DOUBLE_EQ(Summarize(episodes)["success_rate"].get<double>(), 1.0);
 }
 
-TEST(Greedy, PaperLargeSucceeds) { ExpectFullCoverage(PresetConfig("paper-large"), 40, 7); }
+TEST(Greedy, PaperLargeSucceeds) { ExpectGreedyCovers(PresetConfig("paper-large"), 40, 7); }
 
 TEST(Greedy, DenselyObstructedPaperSmallFinishesEveryEpisode) {
   // 10 random obstacles on 5 x 5 with 2 UAVs: before trapped starts were redrawn
   // (world/start_layout.h) 0.7 % of these episodes could not be finished.
   ScenarioConfig cfg = PresetConfig("paper-small");
   cfg.map.obstacles = 10;
-  ExpectFullCoverage(cfg, 1000, 1);
+  ExpectGreedyCovers(cfg, 1000, 1);
 }
 
 TEST(Greedy, PaperLargeWithoutSensingLearnsObstaclesByBumping) {
@@ -62,7 +62,7 @@ TEST(Greedy, PaperLargeWithoutSensingLearnsObstaclesByBumping) {
   // its CDM); before that it kept flying into it, and 18 % of the episodes failed.
   ScenarioConfig cfg = PresetConfig("paper-large");
   cfg.fleet.sense_radius = 0;
-  ExpectFullCoverage(cfg, 40, 7);
+  ExpectGreedyCovers(cfg, 40, 7);
 }
 
 TEST(Greedy, RandomObstacleMapsAndFleetSizes) {
@@ -84,31 +84,31 @@ TEST(Greedy, RandomObstacleMapsAndFleetSizes) {
 TEST(Greedy, WiderSensingSucceeds) {
   ScenarioConfig cfg = PresetConfig("paper-large");
   cfg.fleet.sense_radius = 2;
-  ExpectFullCoverage(cfg, 20, 3);
+  ExpectGreedyCovers(cfg, 20, 3);
 }
 
 TEST(Greedy, SharedMapFloorSmall) {
   for (int uavs : {1, 2, 3})
-    ExpectFullCoverage(MapScenario(SharedMap("floor_small.map"), uavs), 20, 11);
+    ExpectGreedyCovers(MapScenario(SharedMap("floor_small.map"), uavs), 20, 11);
 }
 
 TEST(Greedy, SharedMapReal) {
-  for (int uavs : {1, 2, 4}) ExpectFullCoverage(MapScenario(SharedMap("real.map"), uavs), 30, 12);
+  for (int uavs : {1, 2, 4}) ExpectGreedyCovers(MapScenario(SharedMap("real.map"), uavs), 30, 12);
 }
 
 TEST(Greedy, SharedMapTerrainSmall) {
   for (int uavs : {1, 3, 5})
-    ExpectFullCoverage(MapScenario(SharedMap("terrain_small.map"), uavs), 15, 13);
+    ExpectGreedyCovers(MapScenario(SharedMap("terrain_small.map"), uavs), 15, 13);
 }
 
 TEST(Greedy, SharedMapFloorMedium) {
   for (int uavs : {2, 4})
-    ExpectFullCoverage(MapScenario(SharedMap("floor_medium.map"), uavs), 4, 14);
+    ExpectGreedyCovers(MapScenario(SharedMap("floor_medium.map"), uavs), 4, 14);
 }
 
 TEST(Greedy, SharedMapAr0205sr) {
   // 220 x 220 cells, 13088 free, most of the map unknown walls: one episode with 8 UAVs.
-  ExpectFullCoverage(MapScenario(SharedMap("AR0205SR.map"), 8), 1, 15);
+  ExpectGreedyCovers(MapScenario(SharedMap("AR0205SR.map"), 8), 1, 15);
 }
 
 TEST(Greedy, SurvivorCoversAloneWhenAllOthersFail) {
@@ -145,11 +145,11 @@ TEST(Greedy, SucceedsUnderCommLossAndLimitedRange) {
   cfg.faults.random_comm_loss_rate = 0.05;
   cfg.faults.random_comm_loss_max_steps = 10;
   cfg.faults.comm_loss.push_back({.uav = 1, .start_step = 0, .end_step = 30});
-  ExpectFullCoverage(cfg, 20, 21);
+  ExpectGreedyCovers(cfg, 20, 21);
   cfg.faults = {};
   cfg.comms.ugv_range_m = 1000;  // only near the centre
   cfg.comms.peer_range_m = 400;
-  ExpectFullCoverage(cfg, 20, 22);
+  ExpectGreedyCovers(cfg, 20, 22);
 }
 
 TEST(Greedy, EarlierTargetsAndGoalsAreRespected) {

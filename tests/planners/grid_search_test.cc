@@ -6,13 +6,14 @@
 #include <vector>
 
 #include "sert/world/grid_map.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
 
 using world::ParseMap;
 
-Pos P(int r, int c) { return {static_cast<int16_t>(r), static_cast<int16_t>(c)}; }
+using testutil::P;
 
 TEST(GridSearch, DistancesAroundObstacles) {
   const GridMap map = ParseMap("...\n.#.\n...\n", "ring");

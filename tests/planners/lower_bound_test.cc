@@ -7,6 +7,7 @@
 
 #include "sert/core/error.h"
 #include "sert/world/grid_map.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
@@ -15,7 +16,7 @@ using world::GridMap;
 using world::ParseMap;
 using world::Pos;
 
-Pos P(int r, int c) { return {static_cast<int16_t>(r), static_cast<int16_t>(c)}; }
+using testutil::P;
 
 TEST(LowerBound, AreaTermBindsOnOpenGrid) {
   // 3x3 open, one UAV in the centre: F = 9, ceil(8 / 1) = 8; farthest corner 2 steps away.

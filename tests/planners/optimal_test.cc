@@ -19,6 +19,7 @@
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 #include "test_util.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
@@ -29,14 +30,7 @@ using world::Move;
 using world::ScenarioConfig;
 using world::World;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using testutil::ErrorOf;
 
 // A world on the ASCII map `text` (U marks the starts), no random obstacles, no faults.
 std::shared_ptr<const World> MapWorld(const std::string& name, const std::string& text,

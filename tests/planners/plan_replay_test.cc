@@ -10,6 +10,7 @@
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 #include "test_util.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
@@ -33,14 +34,7 @@ constexpr const char* kPlan =
     "3,0,left\n3,1,up\n"
     "4,0,up\n4,1,down\n";  // never reached: the map is covered after step 3
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using testutil::ErrorOf;
 
 TEST(PlanReplay, ValidPlanGivesTheTracedTrajectoryAndMetrics) {
   auto world = TwoCornerWorld();

@@ -22,12 +22,7 @@ namespace fs = std::filesystem;
 using testing::TempDir;
 using testing::TinyRun;
 
-TrainOptions Quiet(int stop_after = 0) {
-  TrainOptions o;
-  o.progress = false;
-  o.stop_after = stop_after;
-  return o;
-}
+using testing::Quiet;
 
 // Records the moves of a policy and checks them against the legal masks.
 class CheckedPolicy : public world::Policy {

@@ -29,12 +29,7 @@ using testing::Slurp;
 using testing::TempDir;
 using testing::TinyRun;
 
-TrainOptions Quiet(int stop_after = 0) {
-  TrainOptions o;
-  o.progress = false;
-  o.stop_after = stop_after;
-  return o;
-}
+using testing::Quiet;
 
 std::string ResumeError(const std::string& run) {
   try {

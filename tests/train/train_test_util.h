@@ -1,5 +1,5 @@
 // Shared fixtures of the training-loop tests: a tiny run config (4x4 open grid, 2 UAVs, small
-// networks, short episodes) and a fresh temp folder per test.
+// networks, short episodes), quiet training options and a fresh temp folder per test.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 #include "common/temp_dir.h"
 #include "sert/core/atomic_file.h"
 #include "sert/train/run_config.h"
+#include "sert/train/trainer.h"
 
 namespace sert::train::testing {
 
@@ -42,6 +43,14 @@ inline RunConfig TinyRun(const std::string& algo = "sert-dqn") {
 }
 
 using testutil::TempDir;
+
+// Training options without the progress line, stopping after `stop_after` episodes (0: none).
+inline TrainOptions Quiet(int stop_after = 0) {
+  TrainOptions o;
+  o.progress = false;
+  o.stop_after = stop_after;
+  return o;
+}
 
 inline std::string Slurp(const std::filesystem::path& p) { return ReadFile(p); }
 

@@ -25,12 +25,7 @@ using testing::Split;
 using testing::TempDir;
 using testing::TinyRun;
 
-TrainOptions Quiet(int stop_after = 0) {
-  TrainOptions o;
-  o.progress = false;
-  o.stop_after = stop_after;
-  return o;
-}
+using testing::Quiet;
 
 const std::vector<std::string> kCurveColumns = {
     "episode",          "steps",  "return",  "coverage_time_s", "overlap_cells",     "success",

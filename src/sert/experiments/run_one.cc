@@ -74,8 +74,8 @@ std::string TrainOrResume(const train::RunConfig& cfg, const std::vector<int>& b
 
 // Wall time and environment steps of the training, summed over members and resumed
 // invocations (their run.json files).
-std::pair<double, long long> TrainingCost(const std::vector<int>& bank,
-                                          const std::string& train_dir) {
+std::pair<double, long long> ReadTrainingCost(const std::vector<int>& bank,
+                                              const std::string& train_dir) {
   std::vector<std::string> dirs;
   if (bank.empty()) dirs.push_back(train_dir);
   for (int k : bank) dirs.push_back(train::BankMemberDir(train_dir, k));
@@ -219,7 +219,7 @@ nlohmann::json ExecuteRun(const ExperimentSpec& spec, const Size& size, const Ru
     }
     r["learning_curve"] =
         ReadLearningCurve(Evaluator::TrainedRunFor(train_dir, eval_cfg.scenario.fleet.uavs));
-    const auto [wall, steps] = TrainingCost(spec.bank_fleet_sizes, train_dir);
+    const auto [wall, steps] = ReadTrainingCost(spec.bank_fleet_sizes, train_dir);
     r["train_wall_s"] = wall;
     r["train_env_steps"] = steps;
   }
