@@ -287,11 +287,10 @@ std::vector<ExperimentSpec> BuildSpecs() {
     s.paper_section = "5.7.1";
     s.description =
         "Three UAVs on 1000 × 1000 m with one random obstacle, trained without faults as a "
-        "policy bank for 2 and 3 UAVs (the survivors switch to the 2-UAV networks; one survivor "
-        "keeps them) and evaluated with: no failure; UAV 3 failing after covering 3 cells; and UAV "
-        "2 also "
-        "failing after covering 8 cells (the paper: five cells after UAV 3's failure; the "
-        "world counts a UAV's own cells from the start).";
+        "policy bank for 1, 2 and 3 UAVs (two survivors switch to the 2-UAV networks, the last "
+        "one to the 1-UAV network) and evaluated with: no failure; UAV 3 failing after covering "
+        "3 cells; and UAV 2 also failing after covering 8 cells (the paper: five cells after UAV "
+        "3's failure; the world counts a UAV's own cells from the start).";
     Condition none = Uavs(3, "failures");
     none.key = "nofail";
     none.label = "no failure";
@@ -310,7 +309,9 @@ std::vector<ExperimentSpec> BuildSpecs() {
     s.conditions = {none, one, two};
     s.axes = {{"failures", "failed UAVs", ""}};
     s.algorithms = {"sert-dqn+", "sert-dqn", "greedy"};
-    s.bank_fleet_sizes = {2, 3};
+    // With {2, 3} the last survivor flew its 2-UAV slot and finished 195 of 200 two-failure
+    // missions (docs/results/fig15-17-strong); a 1-UAV member is what the paper's Fig. 17 shows.
+    s.bank_fleet_sizes = {1, 2, 3};
     s.metrics = {"coverage_time_s", "success", "overlap_cells", "uavs_failed"};
     s.plots = {Plot{"paths", "paths", "", "", "Coverage paths under failures"},
                MetricPlot("completion_time", "failures", "coverage_time_s",
