@@ -308,20 +308,27 @@ void EncodeLocal(const LocalView& v, float* out) {
     return;
   }
   const int cells = v.rows * v.cols;
-  std::fill(out, out + kLocalPlanes * cells, 0.0f);
+  // The three position planes start at zero; the two map planes are written whole.
+  std::fill(out, out + 3 * cells, 0.0f);
   float* own = out;
   float* others = out + cells;
   float* targets = out + 2 * cells;
-  float* covered = out + 3 * cells;
-  float* obstacles = out + 4 * cells;
   own[v.self.row * v.cols + v.self.col] = 1.0f;
   for (int k = 0; k < v.num_others; ++k) others[v.others[k].row * v.cols + v.others[k].col] += 1.0f;
   for (int k = 0; k < v.num_targets; ++k) {
     targets[v.targets[k].row * v.cols + v.targets[k].col] += 1.0f;
   }
+  // The map planes by bit arithmetic on the cell codes (0, 1, 2): no compare, no branch. The
+  // compare-and-select form compiled to two branches per cell for the 25 cells of paper-small
+  // and was a fifth of a VectorEnv step.
+  static_assert(kCovered == 1 && kObstacle == 2, "covered = bit 0, obstacle = bit 1");
+  const uint8_t* __restrict cdm = v.cdm;
+  float* __restrict covered = out + 3 * cells;
+  float* __restrict obstacles = out + 4 * cells;
   for (int c = 0; c < cells; ++c) {
-    covered[c] = v.cdm[c] == kCovered ? 1.0f : 0.0f;
-    obstacles[c] = v.cdm[c] == kObstacle ? 1.0f : 0.0f;
+    const int code = cdm[c];
+    covered[c] = static_cast<float>(code & 1);
+    obstacles[c] = static_cast<float>(code >> 1);
   }
   out[kLocalPlanes * cells] = v.endurance_left;
   out[kLocalPlanes * cells + 1] = v.connected ? 1.0f : 0.0f;
@@ -336,9 +343,10 @@ void EncodeGlobal(const GlobalView& g, float* out) {
   }
   float* covered = out + g.uavs * cells;
   float* obstacles = covered + cells;
-  for (int c = 0; c < cells; ++c) {
-    covered[c] = g.cdm[c] == kCovered ? 1.0f : 0.0f;
-    obstacles[c] = g.cdm[c] == kObstacle ? 1.0f : 0.0f;
+  for (int c = 0; c < cells; ++c) {  // bit arithmetic on the codes, as in EncodeLocal
+    const int code = g.cdm[c];
+    covered[c] = static_cast<float>(code & 1);
+    obstacles[c] = static_cast<float>(code >> 1);
   }
   out[(g.uavs + 2) * cells] = g.endurance_left;
 }
