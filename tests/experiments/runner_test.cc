@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -260,6 +261,33 @@ TEST(Runner, TrainEpisodesShortenEveryLearnedRunAndTheReportSaysSo) {
   EXPECT_EQ(Read(tmp.Sub("merged"), "results.csv"), Read(out, "results.csv"));
   o.train_episodes = -1;
   EXPECT_THROW(RunExperiment(spec, o, tmp.Sub("bad")), InputError);
+}
+
+TEST(Runner, AMissingPlotScriptIsReportedBeforeAnyRunStarts) {
+  TempDir tmp;
+  const ExperimentSpec spec = testing::TinySpec();
+  RunOptions o = Quiet(1);
+  o.plots = true;
+  const std::string missing = tmp.Sub("no_such_plot.py");
+  const char* saved = std::getenv("SERT_PLOT_SCRIPT");
+  const std::string restore = saved != nullptr ? saved : "";
+  ::setenv("SERT_PLOT_SCRIPT", missing.c_str(), 1);
+  const std::string out = tmp.Sub("out");
+  try {
+    RunExperiment(spec, o, out);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(missing));
+  }
+  // Nothing was trained or written: the folder was not even created.
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_THROW(MergeExperiments(spec, {out}, tmp.Sub("merged"), true, "merge"), InputError);
+  EXPECT_FALSE(fs::exists(tmp.Sub("merged")));
+  if (saved != nullptr) {
+    ::setenv("SERT_PLOT_SCRIPT", restore.c_str(), 1);
+  } else {
+    ::unsetenv("SERT_PLOT_SCRIPT");
+  }
 }
 
 TEST(Runner, UnknownAlgorithmInASpecIsAnInputError) {

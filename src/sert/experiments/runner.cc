@@ -168,6 +168,8 @@ ExperimentOutcome RunExperiment(const ExperimentSpec& spec, const RunOptions& op
     ThrowInput("--train-episodes {}: expected at least 1", options.train_episodes);
   }
   ValidateSpec(spec);
+  // A plot script that cannot be found is reported now, not after hours of training.
+  if (options.plots) (void)FindPlotScript();
   const Size size =
       SizeOf(spec, options.quick, options.seeds, options.train_episodes, options.learner_preset);
   const std::vector<RunKey> runs = SelectShard(PlanRuns(spec, size), options.shard);
@@ -279,6 +281,7 @@ ExperimentOutcome MergeExperiments(const ExperimentSpec& spec, const std::vector
   const auto t0 = std::chrono::steady_clock::now();
   if (dirs.empty()) ThrowInput("experiment merge needs at least one shard folder");
   ValidateSpec(spec);
+  if (plots) (void)FindPlotScript();
   json first;
   for (const std::string& d : dirs) {
     const fs::path file = fs::path(d) / "experiment.json";
