@@ -32,7 +32,7 @@ def world_bench():
     exe = os.path.join(build, "bench", "world_bench")
     out = subprocess.run(
         [exe, "--benchmark_filter=BM_EnvStep(EncodeLocal)?/paper_small_5x5_2uav$",
-         "--benchmark_format=json", "--benchmark_min_time=0.5", "--benchmark_repetitions=3",
+         "--benchmark_format=json", "--benchmark_min_time=0.2", "--benchmark_repetitions=3",
          "--benchmark_report_aggregates_only=true"],
         check=True, capture_output=True, text=True).stdout
     rates = {}
@@ -42,7 +42,7 @@ def world_bench():
     return rates["BM_EnvStep"], rates["BM_EnvStepEncodeLocal"]
 
 
-def vector_env_rate(num_envs=256, threads=1, calls=3000):
+def vector_env_rate(num_envs=256, threads=1, calls=1500):
     """UAV-steps per second of sample_actions + step: (median, mean) over single calls."""
     venv = sert.VectorEnv(preset="paper-small", num_envs=num_envs, seed=1, threads=threads)
     rng = np.random.default_rng(0)
@@ -76,15 +76,16 @@ def parallel_step_us(steps=200000):
     return np.median(ts) / 1000.0, ts.mean() / 1000.0
 
 
-def main(rounds=3):
-    # Load from other jobs moves every figure: the C++ reference and the Python figures are
-    # measured back to back in each round, and the ratios' median over the rounds reported.
+def main(rounds=9):
+    # Load from other jobs and the host's clock move every figure by up to 2x within seconds:
+    # the C++ reference and the Python figures are measured back to back in short rounds
+    # (about 3 s each), and the median of the per-round ratios is reported with its range.
     ratios, ratios2, overheads = [], [], []
     for r in range(rounds):
         cpp_step, cpp_step_encode = world_bench()
         v1, v1_mean = vector_env_rate(threads=1)
         v2, _ = vector_env_rate(threads=2)
-        py_us, py_mean = parallel_step_us(steps=100000)
+        py_us, py_mean = parallel_step_us(steps=30000)
         cpp_us = 2.0 / cpp_step_encode * 1e6  # two UAVs per step, each encoded
         ratios.append(v1 / cpp_step)
         ratios2.append(v2 / cpp_step)
@@ -95,10 +96,12 @@ def main(rounds=3):
               f"{v1_mean / 1e6:.2f} M); parallel_env.step {py_us:.2f} us (mean {py_mean:.2f})")
     med = float(np.median(ratios))
     print(f"VectorEnv(num_envs=256) random legal actions from Python, obs included: "
-          f"{100 * med:.0f} % of world_bench's C++ env step (median of {rounds} rounds; "
+          f"{100 * med:.0f} % of world_bench's C++ env step (median of {rounds} rounds, "
+          f"{100 * min(ratios):.0f}-{100 * max(ratios):.0f} %; "
           f"threads=2 {100 * float(np.median(ratios2)):.0f} %) (goal >= 50 %)")
     print(f"parallel_env.step over the C++ step with its observations: "
-          f"{float(np.median(overheads)):.2f} us (median of {rounds} rounds) (goal <= 5 us)")
+          f"{float(np.median(overheads)):.2f} us (median of {rounds} rounds, "
+          f"{min(overheads):.2f}-{max(overheads):.2f}) (goal <= 5 us)")
 
 
 if __name__ == "__main__":
