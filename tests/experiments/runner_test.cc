@@ -281,7 +281,15 @@ TEST(Runner, AMissingPlotScriptIsReportedBeforeAnyRunStarts) {
   }
   // Nothing was trained or written: the folder was not even created.
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_THROW(MergeExperiments(spec, {out}, tmp.Sub("merged"), true, "merge"), InputError);
+  // A merge of a finished experiment refuses before it writes anything too.
+  const std::string done = tmp.Sub("done");
+  ASSERT_TRUE(RunExperiment(spec, Quiet(1), done).complete);
+  try {
+    MergeExperiments(spec, {done}, tmp.Sub("merged"), true, "merge");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(missing));
+  }
   EXPECT_FALSE(fs::exists(tmp.Sub("merged")));
   if (saved != nullptr) {
     ::setenv("SERT_PLOT_SCRIPT", restore.c_str(), 1);

@@ -11,6 +11,19 @@ namespace sert::world {
 namespace {
 constexpr uint8_t kCovered = static_cast<uint8_t>(Cell::kCovered);
 constexpr uint8_t kObstacle = static_cast<uint8_t>(Cell::kObstacle);
+
+// The covered and obstacle planes of `n` map cells, by bit arithmetic on the cell codes (0, 1,
+// 2): no compare, no branch. The compare-and-select form compiled to two branches per cell for
+// the 25 cells of paper-small and was a fifth of a VectorEnv step.
+static_assert(kCovered == 1 && kObstacle == 2, "covered = bit 0, obstacle = bit 1");
+inline void MapPlanes(const uint8_t* __restrict cdm, int n, float* __restrict covered,
+                      float* __restrict obstacles) {
+  for (int c = 0; c < n; ++c) {
+    const int code = cdm[c];
+    covered[c] = static_cast<float>(code & 1);
+    obstacles[c] = static_cast<float>(code >> 1);
+  }
+}
 }  // namespace
 
 LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scratch,
@@ -60,12 +73,8 @@ void EncodeEgocentric(const LocalView& v, float* out) {
     float* grid = out + (r + dr) * wc + dc;
     float* covered = grid + 3 * cells;
     float* obstacles = grid + 4 * cells;
-    const uint8_t* cdm = v.cdm + r * v.cols;
-    for (int c = 0; c < v.cols; ++c) {
-      grid[c] = 1.0f;
-      covered[c] = cdm[c] == kCovered ? 1.0f : 0.0f;
-      obstacles[c] = cdm[c] == kObstacle ? 1.0f : 0.0f;
-    }
+    std::fill(grid, grid + v.cols, 1.0f);
+    MapPlanes(v.cdm + r * v.cols, v.cols, covered, obstacles);
   }
   out[kLocalPlanes * cells] = v.endurance_left;
   out[kLocalPlanes * cells + 1] = v.connected ? 1.0f : 0.0f;
@@ -318,18 +327,7 @@ void EncodeLocal(const LocalView& v, float* out) {
   for (int k = 0; k < v.num_targets; ++k) {
     targets[v.targets[k].row * v.cols + v.targets[k].col] += 1.0f;
   }
-  // The map planes by bit arithmetic on the cell codes (0, 1, 2): no compare, no branch. The
-  // compare-and-select form compiled to two branches per cell for the 25 cells of paper-small
-  // and was a fifth of a VectorEnv step.
-  static_assert(kCovered == 1 && kObstacle == 2, "covered = bit 0, obstacle = bit 1");
-  const uint8_t* __restrict cdm = v.cdm;
-  float* __restrict covered = out + 3 * cells;
-  float* __restrict obstacles = out + 4 * cells;
-  for (int c = 0; c < cells; ++c) {
-    const int code = cdm[c];
-    covered[c] = static_cast<float>(code & 1);
-    obstacles[c] = static_cast<float>(code >> 1);
-  }
+  MapPlanes(v.cdm, cells, out + 3 * cells, out + 4 * cells);
   out[kLocalPlanes * cells] = v.endurance_left;
   out[kLocalPlanes * cells + 1] = v.connected ? 1.0f : 0.0f;
 }
@@ -341,13 +339,7 @@ void EncodeGlobal(const GlobalView& g, float* out) {
     const Pos p = g.positions[j];
     if (p.Valid()) out[j * cells + p.row * g.cols + p.col] = 1.0f;
   }
-  float* covered = out + g.uavs * cells;
-  float* obstacles = covered + cells;
-  for (int c = 0; c < cells; ++c) {  // bit arithmetic on the codes, as in EncodeLocal
-    const int code = g.cdm[c];
-    covered[c] = static_cast<float>(code & 1);
-    obstacles[c] = static_cast<float>(code >> 1);
-  }
+  MapPlanes(g.cdm, cells, out + g.uavs * cells, out + (g.uavs + 1) * cells);
   out[(g.uavs + 2) * cells] = g.endurance_left;
 }
 
