@@ -3,7 +3,9 @@
 // every run of the spec on --jobs worker threads, resumes a killed experiment from the runs
 // it finished, and writes results.csv, summary.json, the plots and report.md; `--seeds K` and
 // `--train-episodes N` shrink a size to fit a machine (the report says so); `--shard I/N`
-// runs every N-th run from the I-th on, and `merge DIRS... --out DIR` combines the shards.
+// runs every N-th run from the I-th on, and `merge DIRS... --out DIR` combines the shards;
+// `--reuse-training DIR` copies the finished trainings of another experiment's folder into
+// the runs that have the same training config instead of training them again.
 #include <fmt/format.h>
 
 #include <memory>
@@ -31,6 +33,7 @@ struct RunArgs {
   int jobs = 2;
   std::string shard;
   bool no_plots = false;
+  std::vector<std::string> reuse_training;
   std::string out_dir;
 };
 
@@ -66,6 +69,9 @@ void List() {
 void PrintOutcome(const experiments::ExperimentOutcome& o, const std::string& out_dir) {
   fmt::print("  runs                {} of {} finished ({} new, {} diverged)\n",
              o.runs_skipped + o.runs_new, o.runs_total, o.runs_new, o.runs_diverged);
+  if (o.trainings_reused > 0) {
+    fmt::print("  trainings reused    {} (--reuse-training)\n", o.trainings_reused);
+  }
   fmt::print("  wall time           {:.1f} s\n", o.wall_s);
   fmt::print("  wrote               {}/report.md, results.csv, summary.json{}\n", out_dir,
              o.plots_written ? ", plots" : "");
@@ -87,13 +93,18 @@ void Run(const RunArgs& args) {
   opt.jobs = args.jobs;
   if (!args.shard.empty()) opt.shard = experiments::ParseShard(args.shard);
   opt.plots = !args.no_plots;
+  opt.reuse_training = args.reuse_training;
+  // A folder that holds no experiment is refused before --out exists, too.
+  for (const auto& d : args.reuse_training) (void)experiments::ExperimentNameIn(d);
+  std::string reuse_text;
+  for (const auto& d : args.reuse_training) reuse_text += " --reuse-training " + d;
   opt.command = fmt::format(
-      "sert experiment run {}{}{}{}{}{}{} --out {}", args.name, args.quick ? " --quick" : "",
+      "sert experiment run {}{}{}{}{}{}{}{} --out {}", args.name, args.quick ? " --quick" : "",
       args.seeds > 0 ? fmt::format(" --seeds {}", args.seeds) : "",
       args.train_episodes > 0 ? fmt::format(" --train-episodes {}", args.train_episodes) : "",
       args.learner_preset.empty() ? "" : " --learner-preset " + args.learner_preset,
       args.jobs != 2 ? fmt::format(" --jobs {}", args.jobs) : "",
-      args.shard.empty() ? "" : " --shard " + args.shard, args.out_dir);
+      args.shard.empty() ? "" : " --shard " + args.shard, reuse_text, args.out_dir);
   opt.on_run = [](int finished, int total, const std::string& line) {
     fmt::print("  [{}/{}] {}\n", finished, total, line);
     std::fflush(stdout);
@@ -154,6 +165,9 @@ void AddExperimentCommand(CLI::App& app) {
   run->add_option("--shard", run_args->shard, "run the I-th of N slices (0 <= I < N)")
       ->type_name("I/N");
   run->add_flag("--no-plots", run_args->no_plots, "skip the plots");
+  run->add_option("--reuse-training", run_args->reuse_training,
+                  "another experiment's output folder (repeatable): a run whose training config "
+                  "equals a finished training there copies it instead of training");
   run->add_option("--out", run_args->out_dir, "output folder (rerun to resume)")
       ->required()
       ->type_name("DIR");

@@ -28,6 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::TempDir;
+using nlohmann::json;
 
 RunOptions Quiet(int jobs = 2) {
   RunOptions o;
@@ -201,6 +202,81 @@ TEST(Runner, ShardsMergeIntoTheUnshardedResult) {
       MergeExperiments(spec, {shards[0], shards[2]}, tmp.Sub("part"), false, "merge");
   EXPECT_FALSE(part.complete);
   EXPECT_EQ(part.runs_skipped, 8);
+}
+
+TEST(Runner, ReuseTrainingCopiesAnotherExperimentsTrainingsWithUnchangedResults) {
+  // Experiment B shares one condition's training with experiment A (same overrides, same
+  // seeds) but evaluates it under a comm loss; its other condition is new. With A's folder
+  // given, B trains only the new condition and its results equal those of B alone.
+  TempDir tmp;
+  const ExperimentSpec a = testing::TinySpec();
+  const std::string dir_a = tmp.Sub("a");
+  RunExperiment(a, Quiet(), dir_a);
+  ExperimentSpec b = testing::TinySpec();
+  b.name = "tiny-b";
+  b.algorithms = {"sert-dqn", "greedy"};
+  b.conditions.erase(b.conditions.begin());  // keeps obstacles2
+  b.conditions[0].eval_overrides = {
+      "faults.comm_loss=[{uav = 1, start_step = 1, end_step = 3}]"};
+  Condition one = b.conditions[0];
+  one.key = "obstacles1";
+  one.label = "1 obstacle";
+  one.x = 1;
+  one.overrides = {"map.obstacles=1"};
+  b.conditions.push_back(one);
+
+  RunOptions reuse = Quiet();
+  reuse.reuse_training = {dir_a};
+  const std::string dir_b = tmp.Sub("b");
+  const ExperimentOutcome ob = RunExperiment(b, reuse, dir_b);
+  EXPECT_TRUE(ob.complete);
+  EXPECT_EQ(ob.runs_new, 8);
+  EXPECT_EQ(ob.trainings_reused, 2);  // obstacles2's 2 seeds (the obstacles1 runs train)
+  const fs::path runs = fs::path(dir_b) / "runs";
+  EXPECT_EQ(ReadFile(runs / "obstacles2__sert-dqn__s1" / "train" / "model.safetensors"),
+            ReadFile(fs::path(dir_a) / "runs" / "obstacles2__sert-dqn__s1" / "train" /
+                     "model.safetensors"));
+  EXPECT_FALSE(fs::exists(runs / "obstacles2__sert-dqn__s1" / "train" / "checkpoint"));
+  EXPECT_FALSE(fs::exists(runs / "obstacles2__sert-dqn__s1" / "train.reuse-tmp"));
+  EXPECT_FALSE(fs::exists(runs / "obstacles2__greedy__s1" / "train"));  // planners train nothing
+
+  const std::string alone = tmp.Sub("alone");
+  const ExperimentOutcome oc = RunExperiment(b, Quiet(), alone);
+  EXPECT_EQ(oc.trainings_reused, 0);
+  for (const char* f :
+       {"results.csv", "summary.json", "learning_curves.csv", "coverage_curves.csv"}) {
+    EXPECT_EQ(Read(dir_b, f), Read(alone, f)) << f;
+  }
+  // The comm loss is B's evaluation, and B's fault-free replay of the same networks on the
+  // same episodes is exactly A's evaluation of them.
+  for (const char* id : {"obstacles2__sert-dqn__s0", "obstacles2__sert-dqn__s1"}) {
+    const json rb = json::parse(ReadFile(runs / id / "result.json"));
+    const json ra = json::parse(ReadFile(fs::path(dir_a) / "runs" / id / "result.json"));
+    ASSERT_TRUE(rb.contains("episodes_nofault")) << id;
+    EXPECT_FALSE(ra.contains("episodes_nofault")) << id;
+    ASSERT_EQ(rb["episodes_nofault"].size(), ra["episodes"].size()) << id;
+    for (size_t k = 0; k < ra["episodes"].size(); ++k) {
+      for (const char* m : {"coverage_time_s", "overlap_cells", "covered_fraction"}) {
+        EXPECT_EQ(rb["episodes_nofault"][k][m], ra["episodes"][k][m]) << id << " " << k << m;
+      }
+    }
+  }
+
+  // A training of another config is not reused: A's obstacles0 trainings match no B run,
+  // and B with a changed learner finds nothing to copy.
+  ExperimentSpec b2 = b;
+  b2.name = "tiny-b2";
+  b2.overrides.push_back("learner.lr=0.00123");
+  RunOptions reuse2 = Quiet();
+  reuse2.reuse_training = {dir_a};
+  reuse2.max_new_runs = 1;
+  EXPECT_EQ(RunExperiment(b2, reuse2, tmp.Sub("b2")).trainings_reused, 0);
+  // A folder that is not an experiment's, or the output folder itself, is an input error.
+  RunOptions bad = Quiet();
+  bad.reuse_training = {tmp.Sub("nothing")};
+  EXPECT_THROW(RunExperiment(b, bad, tmp.Sub("b3")), InputError);
+  bad.reuse_training = {dir_b};
+  EXPECT_THROW(RunExperiment(b, bad, dir_b), InputError);
 }
 
 TEST(Runner, RefusesAFolderOfAnotherExperimentOrSize) {

@@ -12,6 +12,10 @@
 //   OUT/*.png, *.svg     the spec's plots
 //   OUT/report.md
 // `MergeExperiments` combines the folders of shards (`--shard I/N`) into one.
+// `RunOptions::reuse_training` names other experiments' output folders: a run whose training
+// config (and policy bank) equals that of a finished training there copies it instead of
+// training (one seed's network on one condition is the same in fig5-6, fig9-10 and fig11-12),
+// and is evaluated here under this experiment's evaluation.
 #pragma once
 
 #include <functional>
@@ -31,6 +35,9 @@ struct RunOptions {
   int jobs = 2;                // runs in parallel
   Shard shard;
   bool plots = true;
+  // Experiment output folders whose finished trainings a run with the same training config
+  // copies instead of training (matched by run.json's config_hash, bank member by member).
+  std::vector<std::string> reuse_training;
   std::string command;  // for the report
   // Stop after this many newly finished runs (tests of resume); 0: all.
   int max_new_runs = 0;
@@ -45,6 +52,8 @@ struct ExperimentOutcome {
   // Of runs_new: learned runs that used the training of an earlier run of the shard with the
   // same training config and seed (SERT-DQN+ that of SERT-DQN, say) instead of training.
   int trainings_shared = 0;
+  // Of runs_new: learned runs that copied a finished training from a reuse_training folder.
+  int trainings_reused = 0;
   int runs_diverged = 0;  // of all finished
   bool complete = false;  // every run of the shard finished
   double wall_s = 0;
