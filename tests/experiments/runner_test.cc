@@ -271,6 +271,37 @@ TEST(Runner, ReuseTrainingCopiesAnotherExperimentsTrainingsWithUnchangedResults)
   reuse2.reuse_training = {dir_a};
   reuse2.max_new_runs = 1;
   EXPECT_EQ(RunExperiment(b2, reuse2, tmp.Sub("b2")).trainings_reused, 0);
+  // A policy bank reuses member by member: the 2-UAV member of a {2, 3} bank is A's training.
+  ExperimentSpec c = testing::TinySpec();
+  c.name = "tiny-bank";
+  c.conditions.erase(c.conditions.begin());  // obstacles2
+  c.conditions[0].overrides.push_back("fleet.uavs=3");
+  c.conditions[0].eval_overrides = {"faults.failure=[{uav = 2, at_step = 3}]"};
+  c.bank_fleet_sizes = {2, 3};
+  c.algorithms = {"sert-dqn+", "greedy"};
+  const std::string dir_c = tmp.Sub("c");
+  const ExperimentOutcome occ = RunExperiment(c, reuse, dir_c);
+  EXPECT_EQ(occ.trainings_reused, 2);  // fleet-2 of each seed; fleet-3 trains
+  const fs::path bank = fs::path(dir_c) / "runs" / "obstacles2__sert-dqn+__s0" / "train";
+  EXPECT_EQ(ReadFile(bank / "fleet-2" / "model.safetensors"),
+            ReadFile(fs::path(dir_a) / "runs" / "obstacles2__sert-dqn__s0" / "train" /
+                     "model.safetensors"));
+  EXPECT_TRUE(fs::exists(bank / "fleet-3" / "model.safetensors"));
+  EXPECT_TRUE(fs::exists(bank / "bank.json"));
+  RunExperiment(c, Quiet(), tmp.Sub("c-alone"));
+  for (const char* f : {"results.csv", "summary.json"}) {
+    EXPECT_EQ(Read(dir_c, f), Read(tmp.Sub("c-alone"), f)) << f;
+  }
+  // ... and a later experiment finds the members of C's bank (fleet-3 here).
+  ExperimentSpec d = testing::TinySpec();
+  d.name = "tiny-three";
+  d.conditions.erase(d.conditions.begin());
+  d.conditions[0].overrides.push_back("fleet.uavs=3");
+  d.algorithms = {"sert-dqn"};
+  RunOptions from_c = Quiet();
+  from_c.reuse_training = {dir_c};
+  EXPECT_EQ(RunExperiment(d, from_c, tmp.Sub("d")).trainings_reused, 2);
+
   // A folder that is not an experiment's, or the output folder itself, is an input error.
   RunOptions bad = Quiet();
   bad.reuse_training = {tmp.Sub("nothing")};

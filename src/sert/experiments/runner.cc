@@ -149,68 +149,87 @@ std::string TrainingKey(const ExperimentSpec& spec, const Size& size, const RunK
          "bank=" + json(spec.bank_fleet_sizes).dump();
 }
 
-// What identifies a finished training folder: its run.json config_hash or, for a policy
-// bank, the fleet sizes and each member's hash; "" when the folder is not a finished
-// training (missing, running, diverged, a member missing its model).
-std::string FinishedTrainingIdentity(const fs::path& train_dir) {
-  auto member = [](const fs::path& d) -> std::string {
-    if (!fs::exists(d / "model.safetensors") || !fs::exists(d / "run.json")) return "";
-    const json r = json::parse(ReadFile(d / "run.json"), nullptr, false);
-    if (r.is_discarded() || !r.is_object() || r.value("status", "") != "finished") return "";
-    const json h = r.value("config_hash", json());
-    return h.is_string() ? h.get<std::string>() : "";
-  };
-  if (!fs::exists(train_dir / "bank.json")) return member(train_dir);
-  const json b = json::parse(ReadFile(train_dir / "bank.json"), nullptr, false);
-  if (b.is_discarded() || !b.is_object() || !b.contains("fleet_sizes") ||
-      !b["fleet_sizes"].is_array()) {
-    return "";
-  }
-  std::string id = fmt::format("bank={}", b["fleet_sizes"].dump());
-  for (const json& k : b["fleet_sizes"]) {
-    if (!k.is_number_integer()) return "";
-    const std::string h = member(train::BankMemberDir(train_dir.string(), k.get<int>()));
-    if (h.empty()) return "";
-    id += fmt::format(",{}", h);
-  }
-  return id;
+// The config hash (run.json) of a finished training folder; "" when it is not one (missing,
+// running, diverged, no model).
+std::string FinishedTrainingHash(const fs::path& dir) {
+  if (!fs::exists(dir / "model.safetensors") || !fs::exists(dir / "run.json")) return "";
+  const json r = json::parse(ReadFile(dir / "run.json"), nullptr, false);
+  if (r.is_discarded() || !r.is_object() || r.value("status", "") != "finished") return "";
+  const json h = r.value("config_hash", json());
+  return h.is_string() ? h.get<std::string>() : "";
 }
 
-// The identity (as above) that a run's finished training has.
-std::string TrainingIdentityOf(const ExperimentSpec& spec, const Size& size, const RunKey& run) {
-  auto hash = [](const train::RunConfig& c) {
-    return fmt::format("{:016x}", config::Fnv1a(config::ToToml(c)));
-  };
-  const train::RunConfig cfg = TrainConfigOf(spec, size, run);
-  if (spec.bank_fleet_sizes.empty()) return hash(cfg);
-  std::string id = fmt::format("bank={}", json(spec.bank_fleet_sizes).dump());
-  for (int k : spec.bank_fleet_sizes) {
-    id += fmt::format(",{}", hash(train::BankMemberConfig(cfg, k)));
-  }
-  return id;
+std::string ConfigHash(const train::RunConfig& cfg) {
+  return fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg)));
 }
 
-// The finished trainings under each DIR/runs/*/train of `dirs`, by identity (the first found
-// of equal ones). A folder that is not an experiment's output is an input error.
+// The finished trainings under each DIR/runs/*/train of `dirs` (a policy bank's members one
+// by one), by config hash (the first found of equal ones). A folder that is not an
+// experiment's output, or the output folder itself, is an input error.
 std::map<std::string, fs::path> ReusableTrainings(const std::vector<std::string>& dirs,
                                                   const fs::path& out) {
   std::map<std::string, fs::path> found;
+  auto add = [&found](const fs::path& dir) {
+    const std::string h = FinishedTrainingHash(dir);
+    if (!h.empty()) found.try_emplace(h, dir);
+  };
   for (const std::string& d : dirs) {
     (void)ExperimentNameIn(d);  // says which file is missing when d is not an experiment
-    const fs::path runs = fs::path(d) / "runs";
-    if (!fs::is_directory(runs)) continue;
     if (fs::exists(out) && fs::equivalent(fs::path(d), out)) {
       ThrowInput("--reuse-training {}: that is the --out folder itself", d);
     }
+    const fs::path runs = fs::path(d) / "runs";
+    if (!fs::is_directory(runs)) continue;
     std::vector<fs::path> entries;
-    for (const auto& e : fs::directory_iterator(runs)) entries.push_back(e.path());
+    for (const auto& e : fs::directory_iterator(runs)) entries.push_back(e.path() / "train");
     std::sort(entries.begin(), entries.end());  // the same choice on every file system
-    for (const fs::path& e : entries) {
-      const std::string id = FinishedTrainingIdentity(e / "train");
-      if (!id.empty()) found.try_emplace(id, e / "train");
+    for (const fs::path& t : entries) {
+      if (!fs::exists(t / "bank.json")) {
+        add(t);
+        continue;
+      }
+      const json b = json::parse(ReadFile(t / "bank.json"), nullptr, false);
+      if (b.is_discarded() || !b.is_object() || !b.contains("fleet_sizes") ||
+          !b["fleet_sizes"].is_array()) {
+        continue;
+      }
+      for (const json& k : b["fleet_sizes"]) {
+        if (k.is_number_integer()) add(train::BankMemberDir(t.string(), k.get<int>()));
+      }
     }
   }
   return found;
+}
+
+// Copies into a learned run's training folder (a policy bank: member by member) each finished
+// training of `reusable` with the config it would train, where that folder does not exist yet
+// (a started training resumes instead). Each copy goes aside first and is renamed, so that a
+// kill mid-copy leaves no half training. Returns the folders copied from.
+std::vector<fs::path> CopyReusableTrainings(const std::map<std::string, fs::path>& reusable,
+                                            const ExperimentSpec& spec, const Size& size,
+                                            const RunKey& run, const fs::path& train_dir) {
+  const train::RunConfig cfg = TrainConfigOf(spec, size, run);
+  std::vector<std::pair<std::string, fs::path>> wanted;  // config hash, destination
+  if (spec.bank_fleet_sizes.empty()) {
+    wanted.emplace_back(ConfigHash(cfg), train_dir);
+  } else {
+    for (int k : spec.bank_fleet_sizes) {
+      wanted.emplace_back(ConfigHash(train::BankMemberConfig(cfg, k)),
+                          train::BankMemberDir(train_dir.string(), k));
+    }
+  }
+  std::vector<fs::path> from;
+  for (const auto& [hash, dst] : wanted) {
+    if (fs::exists(dst)) continue;
+    const auto it = reusable.find(hash);
+    if (it == reusable.end()) continue;
+    const fs::path tmp = dst.parent_path() / (dst.filename().string() + ".reuse-tmp");
+    fs::remove_all(tmp);
+    CopyTrainedRun(it->second, tmp);
+    fs::rename(tmp, dst);
+    from.push_back(it->second);
+  }
+  return from;
 }
 
 }  // namespace
@@ -299,33 +318,24 @@ ExperimentOutcome RunExperiment(const ExperimentSpec& spec, const RunOptions& op
         const RunKey& run = runs[i];
         const fs::path run_dir = out / "runs" / run.id;
         try {
-          fs::path reused;
+          std::vector<fs::path> reused;
           if (owner[i] != i) {
             // Trained already (now, or by an earlier invocation): the same networks.
             CopyTrainedRun(out / "runs" / runs[owner[i]].id / "train", run_dir / "train");
-          } else if (!reusable.empty() && ModeOf(run.algo).kind != EvalKind::kPlanner &&
-                     !fs::exists(run_dir / "train")) {
+          } else if (!reusable.empty() && ModeOf(run.algo).kind != EvalKind::kPlanner) {
             // Trained by another experiment with the same training config and seed.
-            const auto it = reusable.find(TrainingIdentityOf(spec, size, run));
-            if (it != reusable.end()) {
-              // Copied aside and renamed, so that a kill mid-copy leaves no half training.
-              const fs::path tmp = run_dir / "train.reuse-tmp";
-              fs::remove_all(tmp);
-              CopyTrainedRun(it->second, tmp);
-              fs::rename(tmp, run_dir / "train");
-              reused = it->second;
-            }
+            reused = CopyReusableTrainings(reusable, spec, size, run, run_dir / "train");
           }
           const json r = ExecuteRun(spec, size, run, run_dir.string());
           std::lock_guard<std::mutex> lock(mu);
           ++finished;
           ++outcome.runs_new;
           if (owner[i] != i) ++outcome.trainings_shared;
-          if (!reused.empty()) ++outcome.trainings_reused;
+          outcome.trainings_reused += static_cast<int>(reused.size());
           if (options.on_run) {
             std::string line = fmt::format("{} {:.1f} s", run.id, r.value("wall_s", 0.0));
             if (owner[i] != i) line += fmt::format(" (training of {})", runs[owner[i]].id);
-            if (!reused.empty()) line += fmt::format(" (training reused from {})", reused.string());
+            for (const fs::path& f : reused) line += fmt::format(" (training reused from {})", f.string());
             if (r["status"] != "done") line += " (diverged)";
             options.on_run(finished, outcome.runs_total, line);
           }

@@ -13,9 +13,10 @@
 //   OUT/report.md
 // `MergeExperiments` combines the folders of shards (`--shard I/N`) into one.
 // `RunOptions::reuse_training` names other experiments' output folders: a run whose training
-// config (and policy bank) equals that of a finished training there copies it instead of
-// training (one seed's network on one condition is the same in fig5-6, fig9-10 and fig11-12),
-// and is evaluated here under this experiment's evaluation.
+// config equals that of a finished training there copies it instead of training (one seed's
+// network on one condition is the same in fig5-6, fig9-10 and fig11-12), a policy bank member
+// by member (fig15-17's 2-UAV member is fig5-6's network), and is evaluated here under this
+// experiment's evaluation.
 #pragma once
 
 #include <functional>
@@ -35,8 +36,8 @@ struct RunOptions {
   int jobs = 2;                // runs in parallel
   Shard shard;
   bool plots = true;
-  // Experiment output folders whose finished trainings a run with the same training config
-  // copies instead of training (matched by run.json's config_hash, bank member by member).
+  // Experiment output folders whose finished trainings (runs, and policy banks' members) a
+  // run with the same training config copies instead of training (run.json's config_hash).
   std::vector<std::string> reuse_training;
   std::string command;  // for the report
   // Stop after this many newly finished runs (tests of resume); 0: all.
@@ -52,7 +53,7 @@ struct ExperimentOutcome {
   // Of runs_new: learned runs that used the training of an earlier run of the shard with the
   // same training config and seed (SERT-DQN+ that of SERT-DQN, say) instead of training.
   int trainings_shared = 0;
-  // Of runs_new: learned runs that copied a finished training from a reuse_training folder.
+  // Training folders (a run's, or a bank member's) copied from a reuse_training folder.
   int trainings_reused = 0;
   int runs_diverged = 0;  // of all finished
   bool complete = false;  // every run of the shard finished
