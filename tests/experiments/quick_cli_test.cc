@@ -150,6 +150,7 @@ TEST(ExperimentCli, BadInputIsOneLineAndExitCode2) {
            {"experiment run fig7 --quick --shard 3/2 --out x", "--shard"},
            {"experiment run fig7 --quick --train-episodes 0 --out x", "--train-episodes"},
            {"experiment merge nowhere --out x", "holds no experiment"},
+           {"experiment run fig7 --quick --reuse-training nowhere --out x", "holds no experiment"},
            {"render --run nowhere --out x.png", "not a run directory"},
            {"render --run nowhere --out x.gif", ".png or .svg"}}) {
     SCOPED_TRACE(args);
