@@ -26,9 +26,9 @@ namespace sert::experiments {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 using ::testing::HasSubstr;
 using testing::TempDir;
-using nlohmann::json;
 
 RunOptions Quiet(int jobs = 2) {
   RunOptions o;
@@ -216,8 +216,7 @@ TEST(Runner, ReuseTrainingCopiesAnotherExperimentsTrainingsWithUnchangedResults)
   b.name = "tiny-b";
   b.algorithms = {"sert-dqn", "greedy"};
   b.conditions.erase(b.conditions.begin());  // keeps obstacles2
-  b.conditions[0].eval_overrides = {
-      "faults.comm_loss=[{uav = 1, start_step = 1, end_step = 3}]"};
+  b.conditions[0].eval_overrides = {"faults.comm_loss=[{uav = 1, start_step = 1, end_step = 3}]"};
   Condition one = b.conditions[0];
   one.key = "obstacles1";
   one.label = "1 obstacle";
@@ -306,8 +305,14 @@ TEST(Runner, ReuseTrainingCopiesAnotherExperimentsTrainingsWithUnchangedResults)
   RunOptions bad = Quiet();
   bad.reuse_training = {tmp.Sub("nothing")};
   EXPECT_THROW(RunExperiment(b, bad, tmp.Sub("b3")), InputError);
+  EXPECT_FALSE(fs::exists(tmp.Sub("b3")));  // refused before anything was written
   bad.reuse_training = {dir_b};
   EXPECT_THROW(RunExperiment(b, bad, dir_b), InputError);
+  // So is a malformed bank.json (train::BankFleetSizes), not a bank silently skipped.
+  WriteFileAtomic(fs::path(dir_c) / "runs" / "obstacles2__sert-dqn+__s0" / "train" / "bank.json",
+                  "{");
+  bad.reuse_training = {dir_c};
+  EXPECT_THROW(RunExperiment(d, bad, tmp.Sub("d2")), InputError);
 }
 
 TEST(Runner, RefusesAFolderOfAnotherExperimentOrSize) {

@@ -159,13 +159,9 @@ std::string FinishedTrainingHash(const fs::path& dir) {
   return h.is_string() ? h.get<std::string>() : "";
 }
 
-std::string ConfigHash(const train::RunConfig& cfg) {
-  return fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg)));
-}
-
 // The finished trainings under each DIR/runs/*/train of `dirs` (a policy bank's members one
 // by one), by config hash (the first found of equal ones). A folder that is not an
-// experiment's output, or the output folder itself, is an input error.
+// experiment's output, the output folder itself, or a bad bank.json is an input error.
 std::map<std::string, fs::path> ReusableTrainings(const std::vector<std::string>& dirs,
                                                   const fs::path& out) {
   std::map<std::string, fs::path> found;
@@ -184,18 +180,11 @@ std::map<std::string, fs::path> ReusableTrainings(const std::vector<std::string>
     for (const auto& e : fs::directory_iterator(runs)) entries.push_back(e.path() / "train");
     std::sort(entries.begin(), entries.end());  // the same choice on every file system
     for (const fs::path& t : entries) {
-      if (!fs::exists(t / "bank.json")) {
+      if (!train::IsBankRun(t.string())) {
         add(t);
         continue;
       }
-      const json b = json::parse(ReadFile(t / "bank.json"), nullptr, false);
-      if (b.is_discarded() || !b.is_object() || !b.contains("fleet_sizes") ||
-          !b["fleet_sizes"].is_array()) {
-        continue;
-      }
-      for (const json& k : b["fleet_sizes"]) {
-        if (k.is_number_integer()) add(train::BankMemberDir(t.string(), k.get<int>()));
-      }
+      for (int k : train::BankFleetSizes(t.string())) add(train::BankMemberDir(t.string(), k));
     }
   }
   return found;
@@ -211,10 +200,10 @@ std::vector<fs::path> CopyReusableTrainings(const std::map<std::string, fs::path
   const train::RunConfig cfg = TrainConfigOf(spec, size, run);
   std::vector<std::pair<std::string, fs::path>> wanted;  // config hash, destination
   if (spec.bank_fleet_sizes.empty()) {
-    wanted.emplace_back(ConfigHash(cfg), train_dir);
+    wanted.emplace_back(train::ConfigHash(cfg), train_dir);
   } else {
     for (int k : spec.bank_fleet_sizes) {
-      wanted.emplace_back(ConfigHash(train::BankMemberConfig(cfg, k)),
+      wanted.emplace_back(train::ConfigHash(train::BankMemberConfig(cfg, k)),
                           train::BankMemberDir(train_dir.string(), k));
     }
   }
@@ -260,6 +249,8 @@ ExperimentOutcome RunExperiment(const ExperimentSpec& spec, const RunOptions& op
   const fs::path out(out_dir);
   const json ej = ExperimentJson(spec, size, options.quick, options.shard);
   CheckSameExperiment(out / "experiment.json", ej);
+  // Indexed before anything is written, so that a bad folder leaves --out as it was.
+  const std::map<std::string, fs::path> reusable = ReusableTrainings(options.reuse_training, out);
   WriteFileAtomic(out / "experiment.json", ej.dump(2) + "\n");
 
   ExperimentOutcome outcome;
@@ -273,7 +264,6 @@ ExperimentOutcome RunExperiment(const ExperimentSpec& spec, const RunOptions& op
       owner[k] = key.empty() ? k : first.try_emplace(key, k).first->second;
     }
   }
-  const std::map<std::string, fs::path> reusable = ReusableTrainings(options.reuse_training, out);
   std::vector<size_t> pending;
   for (size_t i = 0; i < runs.size(); ++i) {
     const RunKey& k = runs[i];
@@ -335,7 +325,8 @@ ExperimentOutcome RunExperiment(const ExperimentSpec& spec, const RunOptions& op
           if (options.on_run) {
             std::string line = fmt::format("{} {:.1f} s", run.id, r.value("wall_s", 0.0));
             if (owner[i] != i) line += fmt::format(" (training of {})", runs[owner[i]].id);
-            for (const fs::path& f : reused) line += fmt::format(" (training reused from {})", f.string());
+            for (const fs::path& f : reused)
+              line += fmt::format(" (training reused from {})", f.string());
             if (r["status"] != "done") line += " (diverged)";
             options.on_run(finished, outcome.runs_total, line);
           }

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "sert/agents/learner_presets.h"
+#include "sert/core/config.h"
 #include "sert/core/error.h"
 #include "sert/world/presets.h"
 
@@ -52,6 +53,10 @@ RunConfig PresetRunConfig(std::string_view scenario_preset, std::string_view lea
   toml::table t = config::ParseToml(world::FindPreset(scenario_preset), source);
   agents::ApplyLearnerPreset(t, learner_preset);
   return config::Read<RunConfig>(t, source);
+}
+
+std::string ConfigHash(const RunConfig& cfg) {
+  return fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg)));
 }
 
 }  // namespace sert::train

@@ -61,4 +61,8 @@ struct RunConfig {
 // L` trains when no other key is given. An unknown name is an InputError.
 RunConfig PresetRunConfig(std::string_view scenario_preset, std::string_view learner_preset);
 
+// What identifies a resolved config (run.json's and the model's `config_hash`): FNV-1a of its
+// TOML as 16 hex digits. The seed is part of the config, so equal hashes train equal networks.
+std::string ConfigHash(const RunConfig& cfg);
+
 }  // namespace sert::train

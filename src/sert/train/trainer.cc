@@ -86,7 +86,7 @@ void WriteRunJson(const std::string& run_dir, const RunConfig& cfg, const world:
   j["status"] = status;
   j["wall_s"] = loop.wall_s;
   if (!error.empty()) j["error"] = error;
-  j["config_hash"] = fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg)));
+  j["config_hash"] = ConfigHash(cfg);
   WriteFileAtomic(fs::path(run_dir) / "run.json", j.dump(2) + "\n");
 }
 
@@ -229,9 +229,8 @@ class Loop {
     out.wall_s = loop_.wall_s;
     out.success_rate_last100 = SuccessRate();
     if (out.finished) {
-      std::map<std::string, std::string> meta = {
-          {"algo", cfg_.learner.algo},
-          {"config_hash", fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg_)))}};
+      std::map<std::string, std::string> meta = {{"algo", cfg_.learner.algo},
+                                                 {"config_hash", ConfigHash(cfg_)}};
       learner_->SaveModel((fs::path(run_dir_) / "model.safetensors").string(), meta);
       WriteRunJson(run_dir_, cfg_, *world_, "finished", loop_);
     }
@@ -348,7 +347,7 @@ void CheckConfigHash(const std::string& run_dir, const RunConfig& cfg) {
     ThrowInput("{}: run.json has no config_hash string", path.string());
   }
   const std::string want = j["config_hash"].get<std::string>();
-  const std::string got = fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg)));
+  const std::string got = ConfigHash(cfg);
   if (want != got) {
     ThrowInput(
         "{}: the config's hash is {} but run.json says {}: config.toml was edited after the run "
