@@ -301,6 +301,25 @@ TEST(Runner, ReuseTrainingCopiesAnotherExperimentsTrainingsWithUnchangedResults)
   from_c.reuse_training = {dir_c};
   EXPECT_EQ(RunExperiment(d, from_c, tmp.Sub("d")).trainings_reused, 2);
 
+  // A training that an earlier invocation started and did not finish (its model and result
+  // gone, its checkpoint left) is replaced by the finished copy of its config, not resumed:
+  // the same networks without training them again.
+  RunOptions first = Quiet();
+  first.max_new_runs = 1;
+  const std::string dir_e = tmp.Sub("e");
+  RunExperiment(b, first, dir_e);
+  const fs::path run_e = fs::path(dir_e) / "runs" / "obstacles2__sert-dqn__s0";
+  ASSERT_TRUE(fs::exists(run_e / "result.json"));
+  ASSERT_TRUE(fs::exists(run_e / "train" / "checkpoint"));
+  fs::remove(run_e / "result.json");
+  fs::remove(run_e / "train" / "model.safetensors");
+  EXPECT_EQ(RunExperiment(b, reuse, dir_e).trainings_reused, 2);
+  EXPECT_FALSE(fs::exists(run_e / "train" / "checkpoint"));  // the copy, not a resume
+  EXPECT_EQ(ReadFile(run_e / "train" / "model.safetensors"),
+            ReadFile(fs::path(dir_a) / "runs" / "obstacles2__sert-dqn__s0" / "train" /
+                     "model.safetensors"));
+  for (const char* f : {"results.csv", "summary.json"}) EXPECT_EQ(Read(dir_e, f), Read(dir_b, f)) << f;
+
   // A folder that is not an experiment's, or the output folder itself, is an input error.
   RunOptions bad = Quiet();
   bad.reuse_training = {tmp.Sub("nothing")};

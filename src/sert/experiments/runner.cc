@@ -23,6 +23,7 @@
 #include "sert/experiments/report.h"
 #include "sert/experiments/run_one.h"
 #include "sert/train/policy_bank_run.h"
+#include "sert/train/trainer.h"
 
 namespace sert::experiments {
 
@@ -191,9 +192,12 @@ std::map<std::string, fs::path> ReusableTrainings(const std::vector<std::string>
 }
 
 // Copies into a learned run's training folder (a policy bank: member by member) each finished
-// training of `reusable` with the config it would train, where that folder does not exist yet
-// (a started training resumes instead). Each copy goes aside first and is renamed, so that a
-// kill mid-copy leaves no half training. Returns the folders copied from.
+// training of `reusable` with the config it would train, where that folder holds no finished
+// training yet. A training that a killed invocation started with the same config is replaced:
+// training is deterministic, so the finished copy holds exactly the networks it would reach
+// (one of another config is left for TrainOneOrResume to refuse). Each copy goes aside first
+// and is renamed, so that a kill mid-copy leaves no half training. Returns the folders copied
+// from.
 std::vector<fs::path> CopyReusableTrainings(const std::map<std::string, fs::path>& reusable,
                                             const ExperimentSpec& spec, const Size& size,
                                             const RunKey& run, const fs::path& train_dir) {
@@ -209,12 +213,17 @@ std::vector<fs::path> CopyReusableTrainings(const std::map<std::string, fs::path
   }
   std::vector<fs::path> from;
   for (const auto& [hash, dst] : wanted) {
-    if (fs::exists(dst)) continue;
+    if (fs::exists(dst / "model.safetensors")) continue;
     const auto it = reusable.find(hash);
     if (it == reusable.end()) continue;
+    if (fs::exists(dst) && (!fs::exists(dst / "config.toml") ||
+                            train::ConfigHash(train::ReadRunConfig(dst.string())) != hash)) {
+      continue;
+    }
     const fs::path tmp = dst.parent_path() / (dst.filename().string() + ".reuse-tmp");
     fs::remove_all(tmp);
     CopyTrainedRun(it->second, tmp);
+    fs::remove_all(dst);
     fs::rename(tmp, dst);
     from.push_back(it->second);
   }
