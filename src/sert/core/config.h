@@ -70,6 +70,15 @@ class Reader {
     ReadValue(*node, key, value, range);
   }
 
+  // A key added after runs were made and published: read like Field; written (Writer) only
+  // when it differs from `unset`, so a config that does not use it keeps the TOML text, and
+  // with it the config hash, that it had before the key existed (--resume, --reuse-training).
+  template <class T>
+  void Optional(std::string_view key, T& value, const T& /*unset*/, std::string_view doc,
+                Range range = {}) {
+    Field(key, value, doc, range);
+  }
+
   // A string restricted to a set of choices.
   void Choice(std::string_view key, std::string& value, std::string_view /*doc*/,
               std::initializer_list<std::string_view> choices) {
@@ -234,6 +243,11 @@ class Writer {
   void Choice(std::string_view key, const std::string& value, std::string_view doc,
               std::initializer_list<std::string_view>) {
     Field(key, value, doc);
+  }
+  template <class T>
+  void Optional(std::string_view key, const T& value, const T& unset, std::string_view doc,
+                Range range = {}) {
+    if (!(value == unset)) Field(key, value, doc, range);
   }
   template <class T>
   void Table(std::string_view key, T& sub) {

@@ -23,6 +23,11 @@ struct TrainConfig {
   int threads = 2;
   int checkpoint_every = 250;
   std::string init_from;
+  // Mid-mission starts (DESIGN.md §4 "Mid-mission starts"): the share of training episodes
+  // that begin with part of the map already covered, as a survivor finds it after a failure
+  // (paper §5.7.1), and the most of the cells to cover that such a start covers.
+  double midmission_rate = 0.0;
+  double midmission_max_fraction = 0.9;
 
   template <class V>
   void Visit(V& v) {
@@ -34,6 +39,12 @@ struct TrainConfig {
             config::Range{1, 1e9});
     v.Field("init_from", init_from,
             "model file or run directory whose primary networks start this run (curriculum)");
+    v.Optional("midmission_rate", midmission_rate, 0.0,
+               "share of training episodes that start mid-mission, part of the map covered",
+               config::Range{0, 1});
+    v.Optional("midmission_max_fraction", midmission_max_fraction, 0.9,
+               "most of the cells to cover that a mid-mission start has covered",
+               config::Range{0, 1});
   }
 };
 

@@ -25,6 +25,7 @@
 #include "sert/train/checkpoint_check.h"
 #include "sert/train/demonstrations.h"
 #include "sert/train/memory_estimate.h"
+#include "sert/train/midmission_start.h"
 #include "sert/world/env.h"
 
 namespace sert::train {
@@ -161,7 +162,10 @@ class Loop {
     try {
       while (loop_.episode < total) {
         // ---- reset ----
-        env_.Reset(planners::EpisodeSeed(seed, loop_.episode));
+        const uint64_t episode_seed = planners::EpisodeSeed(seed, loop_.episode);
+        env_.Reset(episode_seed);
+        const std::vector<int>& precovered = midmission_.Draw(cfg_.train, env_, episode_seed);
+        if (!precovered.empty()) env_.PreCover(precovered);
         double loss_sum = 0, int_loss_sum = 0;
         int loss_n = 0;
         double epsilon = agents::EpsilonAt(lc, loop_.env_steps);
@@ -310,6 +314,7 @@ class Loop {
   std::unique_ptr<agents::Learner> learner_;
   replay::TransitionStore store_;
   Rng act_rng_;
+  MidMissionStart midmission_;
   LoopState loop_;
   int checkpoint_episode_ = 0;  // episodes in the checkpoint on disk (0: none yet)
   std::string curve_;

@@ -67,6 +67,30 @@ void Env::Reset(uint64_t seed) {
   FinishEpisodeIfDone();
 }
 
+void Env::PreCover(std::span<const int> cells) {
+  if (step_ != 0 || done_) {
+    ThrowInput("step {}: cells can be pre-covered only before the first move", step_);
+  }
+  for (int i = 0; i < n_; ++i) {
+    if (moves_.chose(i)) ThrowInput("UAV {} already chose its move: too late to pre-cover", i);
+  }
+  const int radius = world_->config().fleet.sense_radius;
+  for (const int c : cells) {
+    if (c < 0 || c >= world_->cells()) {
+      ThrowInput("cell {} to pre-cover is off the {} x {} grid", c, rows(), cols());
+    }
+    if (!coverage_.needs_cover(c)) {
+      const Pos p = truth().At(c);
+      ThrowInput("cell [{}, {}] to pre-cover does not need coverage (an obstacle or unreachable)",
+                 p.row, p.col);
+    }
+    coverage_.Cover(c);
+    maps_.KnowCovered(truth(), radius, truth().At(c), fleet_.alive);
+  }
+  metrics_.coverage_curve.back() = coverage_.Fraction();
+  FinishEpisodeIfDone();
+}
+
 // ---------------------------------------------------------------------------- decisions
 
 int Env::num_alive() const {

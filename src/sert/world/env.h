@@ -160,6 +160,15 @@ class Env {
   // Whether cell `cell` of UAV i's CDM reads covered only because of a broadcast prediction.
   bool FromPrediction(int uav, int cell) const { return prediction_.FromPrediction(uav, cell); }
 
+  // ---- mid-mission starts (training; DESIGN.md §4 "Mid-mission starts") ----
+  // Before the first move, marks the cells at `cells` (indices) covered as an earlier part of
+  // the mission would have left them: covered on the ground truth and, with the obstacles
+  // within sense_radius of each, in the CDM of every flying UAV and the UGV (what the fleet
+  // shared), but not in the UAVs' own maps. Later entries into them count as overlap. Ends
+  // the episode if nothing is left to cover. Throws InputError after the first Choose or
+  // Step, or for a cell off the grid or one that does not need coverage.
+  void PreCover(std::span<const int> cells);
+
   // ---- leaving the mission (fault/: a UAV lost too long flies back to the UGV) ----
   // UAV `uav`, standing on the UGV's cell, hands its CDM over to the UGV and leaves the
   // mission: it no longer acts and leaves every view, like a failed UAV, but is not counted

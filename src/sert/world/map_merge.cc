@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "sert/world/sensing.h"
+
 namespace sert::world {
 
 void SharedKnowledge::Resize(int uavs, int cells) {
@@ -23,6 +25,15 @@ void SharedKnowledge::Reset() {
   std::fill(ugv_cdm_.begin(), ugv_cdm_.end(), 0);
   std::fill(known_pos_.begin(), known_pos_.end(), kNoPos);
   std::fill(ugv_pos_.begin(), ugv_pos_.end(), kNoPos);
+}
+
+void SharedKnowledge::KnowCovered(const GridMap& truth, int radius, Pos p,
+                                  const std::vector<uint8_t>& alive) {
+  // SenseAround writes its second map as its first: both point at the one CDM here.
+  for (int i = 0; i < uavs_; ++i) {
+    if (alive[static_cast<size_t>(i)] != 0) SenseAround(truth, radius, p, cdm(i), cdm(i), nullptr);
+  }
+  SenseAround(truth, radius, p, ugv_cdm_.data(), ugv_cdm_.data(), nullptr);
 }
 
 void SharedKnowledge::Exchange(const RadioLinks& links, const std::vector<uint8_t>& alive,

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sert/world/grid_map.h"
 #include "sert/world/prediction_layer.h"
 #include "sert/world/radio_links.h"
 #include "sert/world/types.h"
@@ -37,6 +38,9 @@ class SharedKnowledge {
   // UAV `uav` docks at the UGV: the UGV reads its CDM, except the cells it holds from a
   // prediction (`pred_flags`, null: none).
   void HandOver(int uav, const uint8_t* pred_flags);
+  // Cell `p` covered, with the obstacles within `radius` of it, in the CDM of every flying
+  // UAV (`alive`) and the UGV, not in the UAVs' own maps (Env::PreCover).
+  void KnowCovered(const GridMap& truth, int radius, Pos p, const std::vector<uint8_t>& alive);
   // UAV `uav` leaves every view now.
   void Forget(int uav);
 
