@@ -36,6 +36,13 @@ TEST(BankRun, OneFaultFreeSubRunPerFleetSize) {
   EXPECT_EQ(member.scenario.fleet.uavs, 2);
   EXPECT_EQ(member.scenario.fleet.starts.size(), 2u);
   EXPECT_FALSE(member.scenario.faults.Any());
+  // Mid-mission starts train the survivors' networks only; the whole fleet's starts afresh.
+  RunConfig mid = cfg;
+  mid.train.midmission_rate = 0.5;
+  EXPECT_EQ(BankMemberConfig(mid, 1).train.midmission_rate, 0.5);
+  EXPECT_EQ(BankMemberConfig(mid, 2).train.midmission_rate, 0.5);
+  EXPECT_EQ(BankMemberConfig(mid, 3).train.midmission_rate, 0.0);
+  EXPECT_EQ(ConfigHash(BankMemberConfig(mid, 3)), ConfigHash(BankMemberConfig(cfg, 3)));
 
   const std::string dir = (ProcessTempDir() / "bank").string();
   TrainOptions options;

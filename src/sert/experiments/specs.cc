@@ -290,7 +290,9 @@ std::vector<ExperimentSpec> BuildSpecs() {
         "policy bank for 1, 2 and 3 UAVs (two survivors switch to the 2-UAV networks, the last "
         "one to the 1-UAV network) and evaluated with: no failure; UAV 3 failing after covering "
         "3 cells; and UAV 2 also failing after covering 8 cells (the paper: five cells after UAV "
-        "3's failure; the world counts a UAV's own cells from the start).";
+        "3's failure; the world counts a UAV's own cells from the start). The 1- and 2-UAV "
+        "networks train half their episodes from mid-mission maps (train.midmission_rate = "
+        "0.5; not in the paper).";
     Condition none = Uavs(3, "failures");
     none.key = "nofail";
     none.label = "no failure";
@@ -312,6 +314,10 @@ std::vector<ExperimentSpec> BuildSpecs() {
     // With {2, 3} the last survivor flew its 2-UAV slot and finished 195 of 200 two-failure
     // missions (docs/results/fig15-17-strong); a 1-UAV member is what the paper's Fig. 17 shows.
     s.bank_fleet_sizes = {1, 2, 3};
+    // The survivors' networks (the 1- and 2-UAV members) train half their episodes from
+    // mid-mission maps (train/midmission_start.h): trained from mission starts alone they
+    // finished 497 and 490 of 500 missions, every miss a survivor looping (DESIGN.md §4).
+    s.overrides = {"train.midmission_rate=0.5"};
     s.metrics = {"coverage_time_s", "success", "overlap_cells", "uavs_failed"};
     s.plots = {Plot{"paths", "paths", "", "", "Coverage paths under failures"},
                MetricPlot("completion_time", "failures", "coverage_time_s",

@@ -49,6 +49,9 @@ RunConfig BankMemberConfig(const RunConfig& cfg, int k) {
   auto& starts = member.scenario.fleet.starts;
   if (!starts.empty() && static_cast<int>(starts.size()) > k) starts.resize(static_cast<size_t>(k));
   member.scenario.faults = world::FaultConfig{};
+  // Mid-mission starts are for the survivors' networks: the member for the whole fleet always
+  // flies from the mission start (midmission_start.h).
+  if (k >= cfg.scenario.fleet.uavs) member.train.midmission_rate = 0.0;
   return member;
 }
 

@@ -4,7 +4,9 @@
 //   RUN_DIR/bank.json       {"fleet_sizes": [1, 2, 3]}
 //   RUN_DIR/fleet-<k>/      a complete run (trainer.h) with fleet.uavs = k
 // Each sub-run has the config's scenario with fleet.uavs = k, the first k fixed starts, and
-// no fault schedule (the paper trains every configuration fault-free), and the same seed.
+// no fault schedule (the paper trains every configuration fault-free), and the same seed;
+// train.midmission_rate applies to the members for fewer UAVs than the fleet (the survivors'
+// networks) and is 0 for the others, which fly from the mission start.
 // For evaluation the bank's member for the evaluated fleet size flies the mission and the
 // others form the fault::PolicyBank the survivors switch to after failures.
 #pragma once
