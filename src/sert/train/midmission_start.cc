@@ -23,7 +23,7 @@ const std::vector<int>& MidMissionStart::Draw(const TrainConfig& cfg, const worl
   if (rng.Uniform() >= cfg.midmission_rate) return out;
 
   const world::GridMap& truth = env.truth();
-  const int cells = truth.rows() * truth.cols();
+  const int cells = env.world().cells();
   std::vector<uint8_t>& covered = covered_;
   covered.assign(static_cast<size_t>(cells), 0);
   std::vector<int>& open = open_;  // cells to cover that nobody covered yet
@@ -63,11 +63,11 @@ const std::vector<int>& MidMissionStart::Draw(const TrainConfig& cfg, const worl
     int n_fresh = 0, n_any = 0;
     for (int m = 0; m < 4; ++m) {
       const world::Pos q = world::Apply(p, static_cast<world::Move>(m));
-      if (!truth.InBounds(q) || !env.NeedsCover(truth.Index(q))) continue;
-      any[static_cast<size_t>(n_any++)] = truth.Index(q);
-      if (covered[static_cast<size_t>(truth.Index(q))] == 0) {
-        fresh[static_cast<size_t>(n_fresh++)] = truth.Index(q);
-      }
+      if (!truth.InBounds(q)) continue;
+      const int k = truth.Index(q);
+      if (!env.NeedsCover(k)) continue;
+      any[static_cast<size_t>(n_any++)] = k;
+      if (covered[static_cast<size_t>(k)] == 0) fresh[static_cast<size_t>(n_fresh++)] = k;
     }
     if (n_any == 0) continue;  // a single-cell region: this walker stays
     const int next = n_fresh > 0
