@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <system_error>
 
 #include "sert/core/atomic_file.h"
 #include "sert/core/error.h"
@@ -53,14 +54,26 @@ const fs::path& Base() {
   return base.dir;
 }
 
+// A fresh copy of the base run at `to`. libFuzzer's timer signal (-timeout) can interrupt the
+// copy (EINTR, seen once: "cannot copy: Interrupted system call"), which std::filesystem does
+// not retry; the harness retries it, so that only the loader under test can fail an input.
+void FreshCopy(const fs::path& from, const fs::path& to) {
+  for (;;) {
+    fs::remove_all(to);
+    std::error_code ec;
+    fs::copy(from, to, fs::copy_options::recursive, ec);
+    if (!ec) return;
+    if (ec != std::errc::interrupted) throw fs::filesystem_error("cannot copy", from, to, ec);
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   static const char* kFiles[] = {"loop.json", "learner.safetensors", "replay.bin"};
   const fs::path run = Base() / "try";
-  fs::remove_all(run);
-  fs::copy(Base() / "run", run, fs::copy_options::recursive);
+  FreshCopy(Base() / "run", run);
   const std::string_view content(reinterpret_cast<const char*>(data + 1), size - 1);
   sert::WriteFileAtomic(run / "checkpoint" / kFiles[data[0] % 3], content);
   try {
