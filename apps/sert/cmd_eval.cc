@@ -45,6 +45,7 @@ struct EvalArgs {
   std::string seed = "1";
   std::string out_dir;
   std::string trace_file;
+  bool loop_guard = false;
 };
 
 // Replaces src's [faults] with the file's, then re-applies the --set faults.* overrides.
@@ -137,7 +138,7 @@ void RunEval(const EvalArgs& args) {
         algo, run_cfg.learner.algo);
   }
   const auto policy = train::MakeEvalPolicy(args.run_dir, member, run_cfg, sc.config, src.base_dir,
-                                            *sc.world, plus, algo);
+                                            *sc.world, plus, args.loop_guard, algo);
 
   const FolderLock lock(args.out_dir, "--out");
   world::Env env(sc.world);
@@ -163,6 +164,7 @@ void RunEval(const EvalArgs& args) {
   summary["config"] = ConfigJson(sc.config);
   summary["run"] = args.run_dir;
   summary["algo"] = algo;
+  summary["loop_guard"] = args.loop_guard;
 
   const fs::path out(args.out_dir);
   WriteFileAtomic(out / "metrics.csv", MetricsWithFaultsCsv(episodes, seed));
@@ -181,6 +183,10 @@ void RunEval(const EvalArgs& args) {
   fmt::print("  overlap cells       {:.2f}\n", mean("overlap_cells"));
   fmt::print("  lower bound         {:.1f} s\n", mean("lb_s"));
   fmt::print("  gap to lower bound  {:.3f}\n", summary["mean_lb_gap"].get<double>());
+  if (args.loop_guard) {
+    fmt::print("  loop-guard moves    {:.2f} per episode\n",
+               f["loop_guard_overrides"]["mean"].get<double>());
+  }
   if (sc.config.faults.Any()) {
     fmt::print("  steps disconnected  {:.2f}\n", f["steps_disconnected"]["mean"].get<double>());
     fmt::print("  predicted cells     {:.2f} ({:.2f} wrong)\n",
@@ -209,6 +215,9 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--algo", args->algo,
                   "sert-dqn+ for fault-tolerant execution of a sert-dqn run; default: the run's")
       ->check(CLI::IsMember({"sert-dqn+", "sert-dqn", "madqn", "qmix", "vdn"}));
+  cmd->add_flag("--loop-guard", args->loop_guard,
+               "a UAV about to re-enter a cell it visited since its map last changed takes its "
+               "least-visited move instead (breaks the loops of greedy policies; not in the paper)");
   cmd->add_option("--episodes", args->episodes, "evaluation episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 100'000'000));

@@ -251,6 +251,20 @@ TEST_F(SertCli, TheCommittedModelsEvaluate) {
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
 }
 
+TEST_F(SertCli, EvalWithTheLoopGuardReportsItsMoves) {
+  // --loop-guard (fault/loop_guard.h): the same model, the guard's overrides a column of
+  // metrics.csv, and whether it was on in summary.json.
+  const std::string run = std::string(SERT_SOURCE_DIR) + "/models/paper-small";
+  ASSERT_EQ(Run("eval --run " + run + " --episodes 20 --seed 7 --out plain"), 0) << err_;
+  ASSERT_EQ(Run("eval --run " + run + " --episodes 20 --seed 7 --loop-guard --out guarded"), 0)
+      << err_;
+  EXPECT_THAT(out_, HasSubstr("loop-guard moves"));
+  EXPECT_THAT(Slurp(dir_ / "guarded" / "summary.json"), HasSubstr("\"loop_guard\": true"));
+  EXPECT_THAT(Slurp(dir_ / "plain" / "summary.json"), HasSubstr("\"loop_guard\": false"));
+  const std::string csv = Slurp(dir_ / "guarded" / "metrics.csv");
+  EXPECT_THAT(csv.substr(0, csv.find('\n')), HasSubstr("loop_guard_overrides"));
+}
+
 TEST_F(SertCli, ResumeRefusesTheOptionsItWouldIgnore) {
   for (const char* option :
        {"--episodes 5", "--seed 3", "--algo madqn", "--map floor_small", "--fleet-sizes 1,2",

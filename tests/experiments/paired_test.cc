@@ -121,5 +121,41 @@ TEST(Paired, EpisodesOfOtherSeedsAreNotPaired) {
   EXPECT_EQ(p["plus_vs_stale"][0]["metrics"]["coverage_time_s"]["n"], 1);
 }
 
+TEST(Paired, TheLoopGuardAgainstThePlainExecutionOnEveryCondition) {
+  // guard_vs_plain pairs sert-dqn+guard with sert-dqn+ (and sert-dqn-guard with sert-dqn) on
+  // the same seeds and episodes, with or without a fault-free baseline.
+  ExperimentSpec spec = testing::TinySpec();
+  spec.conditions.resize(1);
+  spec.conditions[0].key = "c";
+  spec.conditions[0].label = "quiet";
+  spec.algorithms = {"sert-dqn+", "sert-dqn+guard", "greedy"};
+  auto run = [](const std::string& algo, std::vector<json> episodes) {
+    json r = {{"condition", "c"}, {"algo", algo}, {"seed", 0}, {"status", "done"}};
+    r["episodes"] = std::move(episodes);
+    return r;
+  };
+  const std::vector<json> results = {
+      run("sert-dqn+", {Episode(0, 110, 2, true), Episode(1, 1800, 9, false)}),
+      run("sert-dqn+guard", {Episode(0, 110, 2, true), Episode(1, 200, 4, true)}),
+  };
+  const json p = PairedSummary(spec, results);
+  EXPECT_TRUE(p["plus_vs_stale"].empty());
+  ASSERT_EQ(p["guard_vs_plain"].size(), 1u);
+  const json& g = p["guard_vs_plain"][0];
+  EXPECT_EQ(g["a"], "sert-dqn+guard");
+  EXPECT_EQ(g["b"], "sert-dqn+");
+  const json& t = g["metrics"]["coverage_time_s"];
+  EXPECT_EQ(t["n"], 2);
+  EXPECT_DOUBLE_EQ(t["mean"].get<double>(), -800.0);  // {0, -1600}
+  EXPECT_EQ(t["wins"], 1);
+  EXPECT_EQ(t["ties"], 1);
+  EXPECT_EQ(g["metrics"]["success"]["wins"], 1);
+  EXPECT_EQ(g["metrics"]["coverage_time_s_both_finish"]["n"], 1);
+  EXPECT_THAT(PairedMarkdown(p), HasSubstr("quiet / sert-dqn+guard − sert-dqn+ | coverage_time_s"));
+  // Without its plain counterpart in the spec, no pair.
+  spec.algorithms = {"sert-dqn+guard", "greedy"};
+  EXPECT_FALSE(PairedSummary(spec, results).contains("guard_vs_plain"));
+}
+
 }  // namespace
 }  // namespace sert::experiments

@@ -144,6 +144,14 @@ TEST(Algorithms, MapToTrainingAndEvaluationModes) {
   EXPECT_TRUE(TrainOverrides(ModeOf("greedy")).empty());
   EXPECT_EQ(ModeOf("sert-dqn+").kind, EvalKind::kFaultTolerant);
   EXPECT_EQ(ModeOf("sert-dqn+").learner_algo, "sert-dqn");
+  EXPECT_FALSE(ModeOf("sert-dqn+").loop_guard);
+  // The loop-guarded variants train as their algorithm (the same trainings) and evaluate apart.
+  EXPECT_EQ(ModeOf("sert-dqn+guard").kind, EvalKind::kFaultTolerant);
+  EXPECT_TRUE(ModeOf("sert-dqn+guard").loop_guard);
+  EXPECT_EQ(ModeOf("sert-dqn-guard").kind, EvalKind::kLearned);
+  EXPECT_TRUE(ModeOf("sert-dqn-guard").loop_guard);
+  EXPECT_EQ(TrainOverrides(ModeOf("sert-dqn-guard")), TrainOverrides(ModeOf("sert-dqn")));
+  EXPECT_EQ(TrainOverrides(ModeOf("sert-dqn+guard")), TrainOverrides(ModeOf("sert-dqn+")));
   try {
     ModeOf("dqn-9000");
     FAIL() << "expected InputError";

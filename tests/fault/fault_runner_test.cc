@@ -153,8 +153,10 @@ TEST(FaultMetrics, AllQuietWithoutFaults) {
   EXPECT_EQ(a.faults.steps_disconnected, 0);
   EXPECT_EQ(a.faults.uavs_returned, 0);
   EXPECT_DOUBLE_EQ(a.faults.coverage_after_faults, 0.0);
-  // Seven fleet-wide columns, then the networks per UAV (none for a planner).
-  EXPECT_EQ(FaultScalars(a.faults).size(), 7u + 2u * 2u);
+  // Eight fleet-wide columns (the loop guard's moves last), then the networks per UAV (none
+  // for a planner).
+  EXPECT_EQ(FaultScalars(a.faults).size(), 8u + 2u * 2u);
+  EXPECT_EQ(a.faults.loop_guard_overrides, 0);
   EXPECT_EQ(a.faults.networks, (std::vector<int>{0, 0}));
   EXPECT_EQ(a.faults.network_slot, (std::vector<int>{-1, -1}));
 }

@@ -12,8 +12,8 @@ namespace sert::experiments {
 
 const std::vector<std::string>& AlgorithmNames() {
   static const std::vector<std::string> kNames = {
-      "sert-dqn", "sert-dqn-shared", "sert-dqn-independent", "sert-dqn+", "madqn", "qmix",
-      "vdn",      "greedy"};
+      "sert-dqn", "sert-dqn-shared", "sert-dqn-independent", "sert-dqn+", "sert-dqn-guard",
+      "sert-dqn+guard", "madqn", "qmix", "vdn", "greedy"};
   return kNames;
 }
 
@@ -32,9 +32,15 @@ AlgoMode ModeOf(const std::string& name) {
   if (name == "madqn") return learned("madqn", "independent");
   if (name == "qmix") return learned("qmix", "similarity");
   if (name == "vdn") return learned("vdn", "similarity");
-  if (name == "sert-dqn+") {
+  if (name == "sert-dqn-guard") {
+    learned("sert-dqn", "similarity");
+    m.loop_guard = true;
+    return m;
+  }
+  if (name == "sert-dqn+" || name == "sert-dqn+guard") {
     learned("sert-dqn", "similarity");
     m.kind = EvalKind::kFaultTolerant;
+    m.loop_guard = name == "sert-dqn+guard";
     return m;
   }
   if (name == "greedy") {
@@ -68,7 +74,8 @@ Evaluator::Evaluator(const AlgoMode& mode, const std::string& run_dir,
   }
   const bool plus = mode.kind == EvalKind::kFaultTolerant;
   auto policy =
-      train::MakeEvalPolicy(run_dir, member, run_cfg, scenario, "", world, plus, mode.name);
+      train::MakeEvalPolicy(run_dir, member, run_cfg, scenario, "", world, plus, mode.loop_guard,
+                            mode.name);
   if (plus) hook_ = policy.get();
   policy_ = std::move(policy);
 }

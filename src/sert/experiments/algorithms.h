@@ -5,6 +5,8 @@
 //   sert-dqn-shared       SERT-DQN with uniform sampling of the shared buffer (§5.2 ablation)
 //   sert-dqn-independent  SERT-DQN with per-UAV buffers (§5.2 ablation)
 //   sert-dqn+             SERT-DQN trained as above, executed with the fault layer (§4.5)
+//   sert-dqn-guard        sert-dqn's networks with the loop guard (fault/loop_guard.h; not in
+//   sert-dqn+guard        the paper), and sert-dqn+'s: the same trainings, evaluated apart
 //   madqn | qmix | vdn    the baselines (§5.4, §5.6)
 //   greedy                the greedy frontier planner: the classical reference, no training
 // The coverage lower bound is not an algorithm: every episode row carries it (lb_s), and the
@@ -35,6 +37,7 @@ struct AlgoMode {
   std::string learner_algo;  // learner.algo of the training run (learned kinds)
   std::string sampler;       // replay.sampler of the training run (learned kinds)
   std::string planner;       // planners::MakePlanner name (kPlanner)
+  bool loop_guard = false;   // greedy execution through the loop guard (learned kinds)
   // False where this build cannot run the algorithm; `missing` says why.
   bool available = true;
   std::string missing;

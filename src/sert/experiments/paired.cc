@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -20,6 +21,9 @@ namespace {
 
 constexpr const char* kPlus = "sert-dqn+";
 constexpr const char* kStale = "sert-dqn";
+// The loop-guarded execution and the plain one of the same networks (algorithms.h).
+constexpr std::array<std::pair<const char*, const char*>, 2> kGuardPairs = {
+    {{"sert-dqn+guard", "sert-dqn+"}, {"sert-dqn-guard", "sert-dqn"}}};
 constexpr const char* kBothFinish = "coverage_time_s_both_finish";
 const std::vector<std::string>& PairedMetrics() {
   static const std::vector<std::string> kMetrics = {"coverage_time_s", kBothFinish,
@@ -143,10 +147,30 @@ PairedStats PairedOf(const std::vector<double>& a, const std::vector<double>& b,
 json PairedSummary(const ExperimentSpec& spec, const std::vector<json>& results) {
   json plus_vs_stale = json::array();
   json faults_vs_nofault = json::array();
-  const bool both =
-      std::find(spec.algorithms.begin(), spec.algorithms.end(), kPlus) != spec.algorithms.end() &&
-      std::find(spec.algorithms.begin(), spec.algorithms.end(), kStale) != spec.algorithms.end();
+  json guard_vs_plain = json::array();
+  auto has = [&](const char* algo) {
+    return std::find(spec.algorithms.begin(), spec.algorithms.end(), algo) !=
+           spec.algorithms.end();
+  };
+  const bool both = has(kPlus) && has(kStale);
   for (const Condition& cond : spec.conditions) {
+    // The guarded execution against the plain one, on every condition (faults or not).
+    for (const auto& [guarded, plain] : kGuardPairs) {
+      if (!has(guarded) || !has(plain)) continue;
+      Pairs pairs;
+      for (const json& r : results) {
+        if (r["condition"] != cond.key || r["algo"] != guarded || !Done(r)) continue;
+        const json* b = FindRun(results, cond.key, plain, r["seed"].get<int>());
+        if (b != nullptr) pairs.AddSeed(r["episodes"], (*b)["episodes"]);
+      }
+      if (pairs.seeds() == 0) continue;
+      json c = Head(cond);
+      c["a"] = guarded;
+      c["b"] = plain;
+      c["seeds"] = pairs.seeds();
+      c["metrics"] = pairs.ToJson();
+      guard_vs_plain.push_back(std::move(c));
+    }
     // Seeds of this condition whose runs were evaluated under faults.
     std::set<int> seeds;
     for (const json& r : results) {
@@ -209,6 +233,7 @@ json PairedSummary(const ExperimentSpec& spec, const std::vector<json>& results)
       "both covered everything";
   out["plus_vs_stale"] = std::move(plus_vs_stale);
   out["faults_vs_nofault"] = std::move(faults_vs_nofault);
+  if (!guard_vs_plain.empty()) out["guard_vs_plain"] = std::move(guard_vs_plain);
   return out;
 }
 
@@ -216,7 +241,8 @@ std::string PairedMarkdown(const json& paired) {
   if (!paired.is_object()) return "";
   const json ps = paired.value("plus_vs_stale", json::array());
   const json fn = paired.value("faults_vs_nofault", json::array());
-  if (ps.empty() && fn.empty()) return "";
+  const json gp = paired.value("guard_vs_plain", json::array());
+  if (ps.empty() && fn.empty() && gp.empty()) return "";
   std::string md;
   AppendMd(md, "## Paired comparisons\n\n");
   AppendMd(
@@ -250,6 +276,20 @@ std::string PairedMarkdown(const json& paired) {
     AppendMd(md, "|---|---|---|---|---|---|\n");
     for (const json& c : fn) {
       MetricRows(md, c["label"].get<std::string>() + " / " + c["algo"].get<std::string>(),
+                 c["metrics"]);
+    }
+    AppendMd(md, "\n");
+  }
+  if (!gp.empty()) {
+    AppendMd(md, "### With the loop guard − without (same networks, same episodes)\n\n");
+    AppendMd(md,
+             "| condition / algorithms | metric | pairs | per episode | over seeds | "
+             "wins / ties / losses of the guard |\n");
+    AppendMd(md, "|---|---|---|---|---|---|\n");
+    for (const json& c : gp) {
+      MetricRows(md,
+                 fmt::format("{} / {} − {}", c["label"].get<std::string>(),
+                             c["a"].get<std::string>(), c["b"].get<std::string>()),
                  c["metrics"]);
     }
     AppendMd(md, "\n");

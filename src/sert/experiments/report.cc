@@ -184,7 +184,8 @@ std::string ReportMarkdown(const ExperimentSpec& spec, const json& summary,
   AppendMd(md, "The paper: {}.\n\n", spec.paper_claim);
   std::vector<std::string> learned;
   for (const auto& a : spec.algorithms) {
-    if (IsLearned(a) && ModeOf(a).available) learned.push_back(a);
+    // The loop-guarded executions are variants of their algorithm, not baselines.
+    if (IsLearned(a) && ModeOf(a).available && !ModeOf(a).loop_guard) learned.push_back(a);
   }
   if (learned.size() >= 2) {
     const std::string& proposed = learned.front();

@@ -292,7 +292,9 @@ std::vector<ExperimentSpec> BuildSpecs() {
         "3 cells; and UAV 2 also failing after covering 8 cells (the paper: five cells after UAV "
         "3's failure; the world counts a UAV's own cells from the start). The 1- and 2-UAV "
         "networks train half their episodes from mid-mission maps (train.midmission_rate = "
-        "0.5; not in the paper).";
+        "0.5; not in the paper). sert-dqn+guard flies the same networks through the loop "
+        "guard (a UAV about to re-enter a cell it visited since its map last changed takes its "
+        "least-visited move; not in the paper).";
     Condition none = Uavs(3, "failures");
     none.key = "nofail";
     none.label = "no failure";
@@ -310,7 +312,9 @@ std::vector<ExperimentSpec> BuildSpecs() {
         "faults.failure=[{uav = 2, after_cells = 3}, {uav = 1, after_cells = 8}]"};
     s.conditions = {none, one, two};
     s.axes = {{"failures", "failed UAVs", ""}};
-    s.algorithms = {"sert-dqn+", "sert-dqn", "greedy"};
+    // sert-dqn+guard: the same networks through the loop guard (fault/loop_guard.h; not in
+    // the paper), beside the paper's execution.
+    s.algorithms = {"sert-dqn+", "sert-dqn+guard", "sert-dqn", "greedy"};
     // With {2, 3} the last survivor flew its 2-UAV slot and finished 195 of 200 two-failure
     // missions (docs/results/fig15-17-strong); a 1-UAV member is what the paper's Fig. 17 shows.
     s.bank_fleet_sizes = {1, 2, 3};

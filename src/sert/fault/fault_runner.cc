@@ -99,6 +99,7 @@ FaultEpisode RunFaultEpisode(world::Env& env, world::Policy& policy, UgvHook* ug
       fm.networks[static_cast<size_t>(i)] = ft->networks_flown(i).fleet;
       fm.network_slot[static_cast<size_t>(i)] = ft->networks_flown(i).slot;
     }
+    fm.loop_guard_overrides = ft->loop_guard_overrides();
   }
   out.faults = std::move(fm);
   return out;
@@ -126,6 +127,7 @@ std::vector<std::pair<std::string, double>> FaultScalars(const FaultMetrics& m) 
       {"first_fault_step", m.first_fault_step},
       {"coverage_at_first_fault", m.coverage_at_first_fault},
       {"coverage_after_faults", m.coverage_after_faults},
+      {"loop_guard_overrides", m.loop_guard_overrides},
   };
   for (size_t i = 0; i < m.networks.size(); ++i) {
     out.emplace_back(fmt::format("networks_uav{}", i), m.networks[i]);

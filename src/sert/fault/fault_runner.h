@@ -15,7 +15,8 @@
 // coverage_after_faults (covered fraction when the first fault began, and what was covered
 // from then on), and per UAV the networks it flew last (networks_uavI: the fleet size of
 // their learner, 0 for a planner; network_slot_uavI: its slot there, -1 for a planner), so a
-// row says whether the survivors switched to the bank's networks or kept the last ones.
+// row says whether the survivors switched to the bank's networks or kept the last ones, and
+// loop_guard_overrides (the UAVs' moves the loop guard changed, loop_guard.h; 0 without it).
 #pragma once
 
 #include <cstdint>
@@ -58,6 +59,7 @@ struct FaultMetrics {
   double coverage_after_faults = 0;
   std::vector<int> networks;      // per UAV: fleet size of the networks flown last
   std::vector<int> network_slot;  // per UAV: the slot in them
+  int loop_guard_overrides = 0;
 };
 
 struct FaultEpisode {

@@ -20,12 +20,13 @@ constexpr uint8_t kObstacle = static_cast<uint8_t>(world::Cell::kObstacle);
 }  // namespace
 
 FaultTolerantPolicy::FaultTolerantPolicy(std::shared_ptr<agents::Learner> learner, PolicyBank bank,
-                                         ExecutionMode mode, std::string name)
+                                         ExecutionMode mode, std::string name, bool loop_guard)
     : learner_(std::move(learner)),
       bank_(std::move(bank)),
       mode_(mode),
       name_(std::move(name)),
-      kind_(learner_->obs_kind()) {
+      kind_(learner_->obs_kind()),
+      loop_guard_(loop_guard) {
   if (mode_ == ExecutionMode::kPlus && learner_->config().algo != "sert-dqn") {
     ThrowInput("sert-dqn+ runs a SERT-DQN learner; this run's learner.algo is \"{}\"",
                learner_->config().algo);
@@ -52,6 +53,8 @@ void FaultTolerantPolicy::BeginEpisode(const Env& env, uint64_t seed) {
   visited_.assign(static_cast<size_t>(n * cells_), 0);
   in_window_.fill(0);
   stats_ = PredictionStats{};
+  guard_.Reset(n, env.rows(), env.cols());
+  shadow_guard_.Reset(n, env.rows(), env.cols());
 }
 
 void FaultTolerantPolicy::StartStep(const Env& env) {
@@ -147,10 +150,10 @@ Move FaultTolerantPolicy::Act(const Env& env, int uav) {
   const LocalView view = world::MakeLocalView(env, uav, kind_, scratch);
   const QRow q = Values(uav, view);
   const uint8_t legal = assign_.learner->ActionMask(view, env.LegalMask(uav));
-  if (mode_ == ExecutionMode::kPlus && !env.UgvHears(uav)) {
-    return LostUavMove(q, q_int_last_[static_cast<size_t>(uav)], survivors_, legal);
-  }
-  return GreedyMove(q, legal);
+  const QRow values = mode_ == ExecutionMode::kPlus && !env.UgvHears(uav)
+                          ? LostUavValues(q, q_int_last_[static_cast<size_t>(uav)], survivors_)
+                          : q;
+  return loop_guard_ ? guard_.Choose(uav, view, values, legal) : GreedyMove(values, legal);
 }
 
 LocalView FaultTolerantPolicy::ShadowView(const Env& env, int uav,
@@ -189,8 +192,10 @@ void FaultTolerantPolicy::BeforeStep(Env& env, const uint8_t* returning) {
     if (!from.Valid()) continue;  // never heard: nothing to start a prediction from
     const LocalView shadow = ShadowView(env, j, scratch);
     const QRow q = Values(j, shadow);
-    const Move m = LostUavMove(q, q_int_last_[u], survivors_,
-                               assign_.learner->ActionMask(shadow, ShadowLegal(env, from)));
+    const QRow values = LostUavValues(q, q_int_last_[u], survivors_);
+    const uint8_t legal = assign_.learner->ActionMask(shadow, ShadowLegal(env, from));
+    const Move m = loop_guard_ ? shadow_guard_.Choose(j, shadow, values, legal)
+                               : GreedyMove(values, legal);
     Pos to = world::Apply(from, m);
     // A move into a known obstacle is blocked: the UAV hovers.
     if (env.ugv_broadcast_cdm()[to.row * env.cols() + to.col] == kObstacle) to = from;

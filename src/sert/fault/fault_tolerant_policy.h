@@ -23,6 +23,8 @@
 // networks_flown() says, per UAV, the fleet size and slot of the networks it flew last.
 // Prediction counts for the fault metrics: the cells predicted for a UAV during one loss
 // window, and those of them the UAV did not visit in it (judged on the ground truth).
+// With `loop_guard` every UAV, and the UGV's shadow of a lost one, passes its move through a
+// LoopGuard (loop_guard.h); loop_guard_overrides() counts the moves it changed.
 // Each step allocates nothing.
 #pragma once
 
@@ -33,6 +35,7 @@
 
 #include "sert/agents/learner.h"
 #include "sert/fault/fault_runner.h"
+#include "sert/fault/loop_guard.h"
 #include "sert/fault/lost_uav.h"
 #include "sert/fault/policy_bank.h"
 #include "sert/world/observation.h"
@@ -46,7 +49,7 @@ class FaultTolerantPolicy final : public world::Policy, public UgvHook {
  public:
   // Throws InputError for kPlus with a learner other than SERT-DQN.
   FaultTolerantPolicy(std::shared_ptr<agents::Learner> learner, PolicyBank bank, ExecutionMode mode,
-                      std::string name);
+                      std::string name, bool loop_guard = false);
 
   std::string Name() const override { return name_; }
   void BeginEpisode(const world::Env& env, uint64_t seed) override;
@@ -66,6 +69,9 @@ class FaultTolerantPolicy final : public world::Policy, public UgvHook {
     int slot = -1;
   };
   Networks networks_flown(int uav) const { return flown_[static_cast<size_t>(uav)]; }
+  // The UAVs' moves this episode that the loop guard changed (0 without the guard).
+  int loop_guard_overrides() const { return guard_.overrides(); }
+  bool loop_guard() const { return loop_guard_; }
   // The number of UAVs in the mission, the N of the lost-UAV rule.
   int survivors() const { return survivors_; }
   // The UGV's view of UAV `uav` for its shadow (see above).
@@ -84,6 +90,9 @@ class FaultTolerantPolicy final : public world::Policy, public UgvHook {
   ExecutionMode mode_;
   std::string name_;
   world::ObsKind kind_;
+  bool loop_guard_;
+  LoopGuard guard_;         // the UAVs' own
+  LoopGuard shadow_guard_;  // the UGV's copy for the shadows of lost UAVs
 
   NetworkAssignment assign_;
   std::array<uint8_t, world::kMaxUavs> active_{};

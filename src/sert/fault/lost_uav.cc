@@ -40,13 +40,17 @@ QRow IntermediateValues(std::span<const QRow> q, std::span<const float> w,
   return out;
 }
 
-Move LostUavMove(const QRow& q_own, const QRow& q_int_last, int n, uint8_t legal) {
+QRow LostUavValues(const QRow& q_own, const QRow& q_int_last, int n) {
   QRow mixed{};
   for (int a = 0; a < kNumMoves; ++a) {
     const auto k = static_cast<size_t>(a);
     mixed[k] = (static_cast<float>(n) * q_own[k] + q_int_last[k]) / 2.0f;
   }
-  return GreedyMove(mixed, legal);
+  return mixed;
+}
+
+Move LostUavMove(const QRow& q_own, const QRow& q_int_last, int n, uint8_t legal) {
+  return GreedyMove(LostUavValues(q_own, q_int_last, n), legal);
 }
 
 }  // namespace sert::fault

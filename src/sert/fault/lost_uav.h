@@ -27,6 +27,9 @@ world::Move GreedyMove(const QRow& q, uint8_t legal);
 QRow IntermediateValues(std::span<const QRow> q, std::span<const float> w,
                         std::span<const uint8_t> legal, std::span<const uint8_t> active, int i);
 
+// The lost UAV's values (n · q_own(a) + q_int_last(a)) / 2.
+QRow LostUavValues(const QRow& q_own, const QRow& q_int_last, int n);
+
 // The lost UAV's move: argmax_a (n · q_own(a) + q_int_last(a)) / 2 over the legal moves.
 world::Move LostUavMove(const QRow& q_own, const QRow& q_int_last, int n, uint8_t legal);
 

@@ -9,12 +9,13 @@ namespace sert::train {
 std::unique_ptr<fault::FaultTolerantPolicy> MakeEvalPolicy(
     const std::string& run_dir, const std::string& member, const RunConfig& member_cfg,
     const world::ScenarioConfig& scenario, const std::string& base_dir, const world::World& world,
-    bool plus, std::string name) {
+    bool plus, bool loop_guard, std::string name) {
   auto learner = LoadTrainedLearner(member, member_cfg, world);
   fault::PolicyBank bank = LoadPolicyBank(run_dir, scenario, base_dir, world.num_uavs());
   return std::make_unique<fault::FaultTolerantPolicy>(
       std::move(learner), std::move(bank),
-      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, std::move(name));
+      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, std::move(name),
+      loop_guard);
 }
 
 }  // namespace sert::train

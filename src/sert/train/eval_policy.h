@@ -17,11 +17,12 @@ namespace sert::train {
 
 // `member` is RunForFleet(run_dir, world.num_uavs()) and `member_cfg` its config; the bank's
 // members are loaded for `scenario` (file paths relative to `base_dir`). `plus` selects
-// SERT-DQN+; `name` is the policy's name in summaries and traces. Throws InputError naming
+// SERT-DQN+, `loop_guard` the loop guard of greedy execution (fault/loop_guard.h); `name` is
+// the policy's name in summaries and traces. Throws InputError naming
 // the file on a missing or mismatched model.
 std::unique_ptr<fault::FaultTolerantPolicy> MakeEvalPolicy(
     const std::string& run_dir, const std::string& member, const RunConfig& member_cfg,
     const world::ScenarioConfig& scenario, const std::string& base_dir, const world::World& world,
-    bool plus, std::string name);
+    bool plus, bool loop_guard, std::string name);
 
 }  // namespace sert::train
