@@ -123,7 +123,8 @@ void BindRuns(pyb::module_& m) {
       "evaluate",
       [](const std::string& planner, const std::string& run, const std::string& algo,
          const std::string& preset, const std::string& scenario,
-         const std::vector<std::string>& overrides, int episodes, uint64_t seed) {
+         const std::vector<std::string>& overrides, int episodes, uint64_t seed,
+         bool loop_guard) {
         EvaluateRequest req;
         req.planner = planner;
         req.run = run;
@@ -133,6 +134,7 @@ void BindRuns(pyb::module_& m) {
         req.overrides = overrides;
         req.episodes = episodes;
         req.seed = seed;
+        req.loop_guard = loop_guard;
         MetricsColumns cols;
         {
           pyb::gil_scoped_release release;
@@ -150,7 +152,8 @@ void BindRuns(pyb::module_& m) {
         return out;
       },
       pyb::arg("planner"), pyb::arg("run"), pyb::arg("algo"), pyb::arg("preset"),
-      pyb::arg("scenario"), pyb::arg("overrides"), pyb::arg("episodes"), pyb::arg("seed"));
+      pyb::arg("scenario"), pyb::arg("overrides"), pyb::arg("episodes"), pyb::arg("seed"),
+      pyb::arg("loop_guard") = false);
 }
 
 }  // namespace sert::py

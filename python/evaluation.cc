@@ -61,7 +61,7 @@ MetricsColumns EvaluateRun(const EvaluateRequest& req) {
   auto learner = train::LoadTrainedLearner(member, run_cfg, *sc.world);
   fault::FaultTolerantPolicy policy(
       learner, train::LoadPolicyBank(req.run, sc.config, sc.base_dir, fleet),
-      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, algo);
+      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, algo, req.loop_guard);
   world::Env env(sc.world);
   MetricsColumns out;
   fault::RunFaultEpisodes(env, policy, plus ? &policy : nullptr, req.seed, req.episodes, nullptr,
@@ -85,6 +85,7 @@ MetricsColumns Evaluate(const EvaluateRequest& req) {
   }
   if (!req.planner.empty()) {
     if (!req.algo.empty()) ThrowInput("evaluate: algo applies to a run, not to a planner");
+    if (req.loop_guard) ThrowInput("evaluate: loop_guard applies to a run, not to a planner");
     return EvaluatePlanner(req);
   }
   return EvaluateRun(req);

@@ -28,6 +28,7 @@ struct EvaluateRequest {
   std::vector<std::string> overrides;
   int episodes = 100;
   uint64_t seed = 1;
+  bool loop_guard = false;  // run only: `sert eval --loop-guard` (fault/loop_guard.h)
 };
 
 MetricsColumns Evaluate(const EvaluateRequest& req);

@@ -84,13 +84,15 @@ def load_run(path, fleet=None):
 
 
 def evaluate(run=None, planner=None, preset=None, scenario=None, overrides=None, episodes=100,
-             seed=1, algo=None):
+             seed=1, algo=None, loop_guard=False):
     """The episodes of ``sert eval --run RUN`` or ``sert simulate --planner NAME`` (the same
     seeds and scenario rules: a run flies its own scenario unless ``preset`` / ``scenario`` is
-    given; ``algo="sert-dqn+"`` for fault-tolerant execution) as {column: ndarray} in
-    metrics.csv's order: episode, seed, then every metric."""
+    given; ``algo="sert-dqn+"`` for fault-tolerant execution; ``loop_guard=True`` is
+    ``sert eval --loop-guard``) as {column: ndarray} in metrics.csv's order: episode, seed,
+    then every metric."""
     if isinstance(run, Run):
         run = run.path
     return dict(_sert.evaluate(planner or "", str(run) if run is not None else "", algo or "",
                                preset or "", str(scenario) if scenario else "",
-                               _overrides(overrides), int(episodes), int(seed)))
+                               _overrides(overrides), int(episodes), int(seed),
+                               bool(loop_guard)))

@@ -82,6 +82,20 @@ class RunsTest(TempDirCase):
         np.testing.assert_allclose(run.policy.q_values(obs["uav_0"], uav=0), h, rtol=1e-4,
                                    atol=1e-4)
 
+    def test_evaluate_with_the_loop_guard_matches_eval(self):
+        out = os.path.join(self.tmp, "guarded")
+        code, _, err = run_cli("eval", "--run", PAPER_SMALL_RUN, "--episodes", "10", "--seed", "7",
+                               "--loop-guard", "--out", out)
+        self.assertEqual(code, 0, err)
+        metrics = read_csv(os.path.join(out, "metrics.csv"))
+        cols = sert.evaluate(run=PAPER_SMALL_RUN, episodes=10, seed=7, loop_guard=True)
+        self.assertIn("loop_guard_overrides", cols)
+        for k, row in enumerate(metrics):
+            for name in ("coverage_time_s", "overlap_cells", "loop_guard_overrides"):
+                self.assertEqual(float(cols[name][k]), float(row[name]), (k, name))
+        with self.assertRaisesRegex(Exception, "loop_guard applies to a run"):
+            sert.evaluate(planner="greedy", preset="paper-small", episodes=1, loop_guard=True)
+
     def test_tiny_madqn_run_with_per_uav_networks(self):
         run_dir = os.path.join(self.tmp, "madqn")
         code, _, err = run_cli("train", "--preset", "paper-small", "--algo", "madqn",

@@ -89,7 +89,11 @@ TEST_F(GoldenOutputs, PlannerTracesMatchTheRecordedBytes) {
 
 TEST_F(GoldenOutputs, TrainingTwiceWithOneSeedGivesTheSameBytes) {
   // A short training on paper-small, and one under the scripted comm loss of paper-table2.
-  for (const std::string args : {"--preset paper-small --episodes 2 --seed 2",
+  // The first with the default learner over two episodes of at most 40 steps (the endurance
+  // can end them, so truncation is in it too) and updates from step 16: about 55 updates, a
+  // third of the work of two full-length episodes, which under ASan was 145 s of make test.
+  for (const std::string args : {"--preset paper-small --episodes 2 --seed 2 "
+                                 "--set fleet.endurance_s=400 --set learner.learning_starts=16",
                                  "--preset paper-table2 --learner-preset paper --episodes 2 "
                                  "--seed 3"}) {
     ASSERT_EQ(Run("train " + args + " --threads 1 --out a"), 0) << Stderr();

@@ -164,10 +164,12 @@ std::vector<ExperimentSpec> BuildSpecs() {
     s.name = "fig7";
     s.title = "Mission completion time with increasing number of UAVs";
     s.paper_section = "5.5";
-    s.description = "SERT-DQN against MADQN, 1 to 5 UAVs, 1000 × 1000 m, one random obstacle.";
+    s.description =
+        "SERT-DQN against MADQN, 1 to 5 UAVs, 1000 × 1000 m, one random obstacle; "
+        "sert-dqn-guard flies SERT-DQN's networks through the loop guard (not in the paper).";
     for (int n = 1; n <= 5; ++n) s.conditions.push_back(Uavs(n));
     s.axes = {{"fleet", "number of UAVs", ""}};
-    s.algorithms = {"sert-dqn", "madqn", "greedy"};
+    s.algorithms = {"sert-dqn", "sert-dqn-guard", "madqn", "greedy"};
     s.metrics = {"coverage_time_s", "mission_time_s", "success", "overlap_cells"};
     s.plots = {
         MetricPlot("completion_time", "fleet", "coverage_time_s", "Mission completion time")};
