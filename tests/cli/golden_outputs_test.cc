@@ -88,14 +88,15 @@ TEST_F(GoldenOutputs, PlannerTracesMatchTheRecordedBytes) {
 }
 
 TEST_F(GoldenOutputs, TrainingTwiceWithOneSeedGivesTheSameBytes) {
-  // A short training on paper-small, and one under the scripted comm loss of paper-table2.
-  // The first with the default learner over two episodes of at most 40 steps (the endurance
-  // can end them, so truncation is in it too) and updates from step 16: about 55 updates, a
-  // third of the work of two full-length episodes, which under ASan was 145 s of make test.
+  // A short training on paper-small, and one under the scripted comm loss of paper-table2
+  // (its windows end at step 12). Both over two episodes of at most 40 steps (the endurance can
+  // end them, so truncation is in it too), the first with the default learner and updates from
+  // step 16: about a third of the work of full-length episodes, which under ASan was 145 s of
+  // make test.
   for (const std::string args : {"--preset paper-small --episodes 2 --seed 2 "
                                  "--set fleet.endurance_s=400 --set learner.learning_starts=16",
                                  "--preset paper-table2 --learner-preset paper --episodes 2 "
-                                 "--seed 3"}) {
+                                 "--seed 3 --set fleet.endurance_s=400"}) {
     ASSERT_EQ(Run("train " + args + " --threads 1 --out a"), 0) << Stderr();
     ASSERT_EQ(Run("train " + args + " --threads 1 --out b"), 0) << Stderr();
     for (const char* file : {"learning_curve.csv", "model.safetensors"}) {
