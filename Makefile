@@ -4,7 +4,7 @@ JOBS ?= $(shell nproc)
 SERT := build/release/apps/sert/sert
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps build build-asan demo python test test-unit test-slurm fuzz bench lint format clean install package
+.PHONY: all deps build build-asan demo python test test-release-pass test-asan-pass test-unit test-slurm fuzz bench lint format clean install package
 
 all: build
 
@@ -37,9 +37,22 @@ python: deps
 
 # Every test: the release build (unit, convergence, experiments and, where Slurm is installed,
 # slurm labels) and the sanitizer build (unit label, and each fuzz target for FUZZ_SECONDS).
-test: build build-asan
-	@cd build/release && ctest --output-on-failure -j $(JOBS)
-	@cd build/asan && ctest --output-on-failure -j $(JOBS) -L '^(unit|fuzz)$$'
+# The release pass (build, every test) and the ASan/UBSan pass (build, the unit and fuzz
+# labels) run side by side, each line prefixed with its pass: one's configure, link and
+# long-last-test spells are the other's compile time (23m55s one after the other here).
+test: deps
+	@$(MAKE) --no-print-directory -j2 test-release-pass test-asan-pass
+
+test-release-pass:
+	@set -o pipefail; { cmake --preset release >/dev/null && \
+	  cmake --build --preset release -j $(JOBS) && \
+	  cd build/release && ctest --output-on-failure -j $(JOBS); } 2>&1 | sed -u 's/^/[release] /'
+
+test-asan-pass:
+	@set -o pipefail; { cmake --preset asan >/dev/null && \
+	  cmake --build --preset asan -j $(JOBS) --target $(ASAN_TARGETS) && \
+	  cd build/asan && ctest --output-on-failure -j $(JOBS) -L '^(unit|fuzz)$$'; } 2>&1 | \
+	  sed -u 's/^/[asan] /'
 
 # The Slurm path alone: a one-node Slurm on this machine runs scripts/slurm-fig14.sh.
 test-slurm: build
