@@ -228,7 +228,7 @@ std::string ReportMarkdown(const ExperimentSpec& spec, const json& summary,
                "\n{} is better in {}, worse in {} of {} comparisons: the measurement {} the "
                "paper's ordering{}.\n\n",
                proposed, better, worse, total, verdict,
-               ctx.quick ? " (a quick run: tens of training episodes, so the learned policies are "
+               ctx.quick ? " (a quick run: a few training episodes, so the learned policies are "
                            "barely trained and this says nothing about the paper)"
                          : "");
     }

@@ -14,9 +14,10 @@ namespace {
 // Training in the paper: 3000 episodes (§5.1), Fig. 3 averaged "after 2000 episodes".
 constexpr int kPaperEpisodes = 3000;
 constexpr int kEvalEpisodes = 100;
-// Quick sizes: tens of training episodes, a few evaluation episodes, two seeds (so that a
-// confidence interval exists). Together every quick spec runs in minutes on two cores.
-constexpr int kQuickEpisodes = 10;
+// Quick sizes: a few training episodes, a few evaluation episodes, two seeds (so that a
+// confidence interval exists): the whole pipeline, not a result. Together every quick spec runs
+// in about two minutes on two cores (5 episodes: half the CPU of 10, for make test's budget).
+constexpr int kQuickEpisodes = 5;
 constexpr int kQuickEval = 3;
 constexpr int kQuickSeeds = 2;
 
