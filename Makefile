@@ -39,7 +39,8 @@ python: deps
 # slurm labels) and the sanitizer build (unit label, and each fuzz target for FUZZ_SECONDS).
 # The release pass (build, every test) and the ASan/UBSan pass (build, the unit and fuzz
 # labels) run side by side, each line prefixed with its pass: one's configure, link and
-# long-last-test spells are the other's compile time (23m55s one after the other here).
+# long-last-test spells are the other's compile time. On a clean clone on the two cores:
+# 23m55s one after the other, 20m46s side by side, 18m09s with the quick size halved.
 test: deps
 	@$(MAKE) --no-print-directory -j2 test-release-pass test-asan-pass
 
