@@ -123,8 +123,7 @@ void BindRuns(pyb::module_& m) {
       "evaluate",
       [](const std::string& planner, const std::string& run, const std::string& algo,
          const std::string& preset, const std::string& scenario,
-         const std::vector<std::string>& overrides, int episodes, uint64_t seed,
-         bool loop_guard) {
+         const std::vector<std::string>& overrides, int episodes, uint64_t seed, bool loop_guard) {
         EvaluateRequest req;
         req.planner = planner;
         req.run = run;

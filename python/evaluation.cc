@@ -10,6 +10,7 @@
 #include "sert/fault/fault_tolerant_policy.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
+#include "sert/train/eval_policy.h"
 #include "sert/train/evaluate.h"
 #include "sert/train/policy_bank_run.h"
 #include "sert/train/trainer.h"
@@ -58,14 +59,12 @@ MetricsColumns EvaluateRun(const EvaluateRequest& req) {
         "algorithm, or sert-dqn+ for a sert-dqn run)",
         algo, run_cfg.learner.algo);
   }
-  auto learner = train::LoadTrainedLearner(member, run_cfg, *sc.world);
-  fault::FaultTolerantPolicy policy(
-      learner, train::LoadPolicyBank(req.run, sc.config, sc.base_dir, fleet),
-      plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, algo, req.loop_guard);
+  const auto policy = train::MakeEvalPolicy(req.run, member, run_cfg, sc.config, sc.base_dir,
+                                            *sc.world, plus, req.loop_guard, algo);
   world::Env env(sc.world);
   MetricsColumns out;
-  fault::RunFaultEpisodes(env, policy, plus ? &policy : nullptr, req.seed, req.episodes, nullptr,
-                          [&](int k, const fault::FaultEpisode& e) {
+  fault::RunFaultEpisodes(env, *policy, plus ? policy.get() : nullptr, req.seed, req.episodes,
+                          nullptr, [&](int k, const fault::FaultEpisode& e) {
                             auto scalars = world::ScalarMetrics(e.metrics);
                             for (auto& f : fault::FaultScalars(e.faults))
                               scalars.push_back(std::move(f));

@@ -215,9 +215,10 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--algo", args->algo,
                   "sert-dqn+ for fault-tolerant execution of a sert-dqn run; default: the run's")
       ->check(CLI::IsMember({"sert-dqn+", "sert-dqn", "madqn", "qmix", "vdn"}));
-  cmd->add_flag("--loop-guard", args->loop_guard,
-               "a UAV about to re-enter a cell it visited since its map last changed takes its "
-               "least-visited move instead (breaks the loops of greedy policies; not in the paper)");
+  cmd->add_flag(
+      "--loop-guard", args->loop_guard,
+      "a UAV about to re-enter a cell it visited since its map last changed takes its "
+      "least-visited move instead (breaks the loops of greedy policies; not in the paper)");
   cmd->add_option("--episodes", args->episodes, "evaluation episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 100'000'000));

@@ -148,7 +148,8 @@ void AddExperimentCommand(CLI::App& app) {
   auto run_args = std::make_shared<RunArgs>();
   auto* run = cmd->add_subcommand("run", "train, evaluate, plot and report one experiment");
   run->add_option("name", run_args->name, "experiment name (see sert experiment list)")->required();
-  run->add_flag("--quick", run_args->quick, "the CI size (a few training episodes: the pipeline, not a result)");
+  run->add_flag("--quick", run_args->quick,
+                "the CI size (a few training episodes: the pipeline, not a result)");
   run->add_option("--seeds", run_args->seeds, "seeds per condition and algorithm (default: spec)")
       ->check(CLI::Range(1, 1000));
   run->add_option("--train-episodes", run_args->train_episodes,

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <initializer_list>
 #include <vector>
 
 #include "fault_test_util.h"
@@ -44,66 +45,67 @@ QRow GuardPrefer(Move m) {
   return q;
 }
 
-TEST(LoopGuard, KeepsTheGreedyMoveWhileItsTargetIsUnvisited) {
+// One UAV's guard on a 3 x 3 grid, every cell covered but `uncovered` (row-major indices).
+struct Guard3x3 {
+  explicit Guard3x3(std::initializer_list<int> uncovered) : cdm(9, kGuardCovered) {
+    for (int c : uncovered) cdm[static_cast<size_t>(c)] = 0;
+    g.Reset(1, 3, 3);
+  }
+  Move Choose(Pos self, const QRow& values, uint8_t legal = kGuardAll) {
+    return g.Choose(0, GuardView(cdm, 3, 3, self), values, legal);
+  }
   LoopGuard g;
-  g.Reset(1, 3, 3);
-  std::vector<uint8_t> cdm(9, kGuardCovered);
-  cdm[8] = 0;
+  std::vector<uint8_t> cdm;
+};
+
+// Every move but `m`.
+uint8_t AllBut(Move m) { return kGuardAll & static_cast<uint8_t>(~GuardBit(m)); }
+
+TEST(LoopGuard, KeepsTheGreedyMoveWhileItsTargetIsUnvisited) {
+  Guard3x3 t({8});
   // A walk along new cells: right, right, down from (0, 0).
-  EXPECT_EQ(g.Choose(0, GuardView(cdm, 3, 3, P(0, 0)), GuardPrefer(Move::kRight), kGuardAll), Move::kRight);
-  EXPECT_EQ(g.Choose(0, GuardView(cdm, 3, 3, P(0, 1)), GuardPrefer(Move::kRight), kGuardAll), Move::kRight);
-  EXPECT_EQ(g.Choose(0, GuardView(cdm, 3, 3, P(0, 2)), GuardPrefer(Move::kDown), kGuardAll), Move::kDown);
-  EXPECT_EQ(g.overrides(), 0);
+  EXPECT_EQ(t.Choose(P(0, 0), GuardPrefer(Move::kRight)), Move::kRight);
+  EXPECT_EQ(t.Choose(P(0, 1), GuardPrefer(Move::kRight)), Move::kRight);
+  EXPECT_EQ(t.Choose(P(0, 2), GuardPrefer(Move::kDown)), Move::kDown);
+  EXPECT_EQ(t.g.overrides(), 0);
 }
 
 TEST(LoopGuard, ARevisitTakesTheLeastVisitedMoveTiesByValue) {
-  LoopGuard g;
-  g.Reset(1, 3, 3);
-  std::vector<uint8_t> cdm(9, kGuardCovered);
-  cdm[8] = 0;
+  Guard3x3 t({8});
   // (1, 1) -> right to (1, 2) -> greedy left back to (1, 1): visited, so the guard picks among
   // up, down and right of (1, 1)... first it must see (1, 1) once.
-  EXPECT_EQ(g.Choose(0, GuardView(cdm, 3, 3, P(1, 1)), GuardPrefer(Move::kRight), kGuardAll), Move::kRight);
+  EXPECT_EQ(t.Choose(P(1, 1), GuardPrefer(Move::kRight)), Move::kRight);
   // At (1, 2) greedy says left, into the visited (1, 1); up (0, 2) and down (2, 2) are
   // unvisited; right is off the grid (not legal). Values: up 0.4 > down 0.3.
-  const uint8_t legal = kGuardAll & static_cast<uint8_t>(~GuardBit(Move::kRight));
-  EXPECT_EQ(g.Choose(0, GuardView(cdm, 3, 3, P(1, 2)), GuardPrefer(Move::kLeft), legal), Move::kUp);
-  EXPECT_EQ(g.overrides(), 1);
+  const uint8_t legal = AllBut(Move::kRight);
+  EXPECT_EQ(t.Choose(P(1, 2), GuardPrefer(Move::kLeft), legal), Move::kUp);
+  EXPECT_EQ(t.g.overrides(), 1);
   // With down valued above up, down wins the tie of zero visits.
-  LoopGuard h;
-  h.Reset(1, 3, 3);
-  h.Choose(0, GuardView(cdm, 3, 3, P(1, 1)), GuardPrefer(Move::kRight), kGuardAll);
+  Guard3x3 h({8});
+  h.Choose(P(1, 1), GuardPrefer(Move::kRight));
   QRow q = GuardPrefer(Move::kLeft);
   q[static_cast<size_t>(Move::kDown)] = 0.9f;
-  EXPECT_EQ(h.Choose(0, GuardView(cdm, 3, 3, P(1, 2)), q, legal), Move::kDown);
+  EXPECT_EQ(h.Choose(P(1, 2), q, legal), Move::kDown);
 }
 
 TEST(LoopGuard, AMoveThatFailedCountsAsAVisitOfItsTarget) {
-  LoopGuard g;
-  g.Reset(1, 3, 3);
-  std::vector<uint8_t> cdm(9, kGuardCovered);
-  cdm[0] = 0;
+  Guard3x3 t({0});
   // Greedy right from (1, 1) twice; the UAV did not move (blocked), so the second time
   // (1, 2) counts as visited and the least-visited other move is taken.
-  EXPECT_EQ(g.Choose(0, GuardView(cdm, 3, 3, P(1, 1)), GuardPrefer(Move::kRight), kGuardAll), Move::kRight);
-  const Move second = g.Choose(0, GuardView(cdm, 3, 3, P(1, 1)), GuardPrefer(Move::kRight), kGuardAll);
+  EXPECT_EQ(t.Choose(P(1, 1), GuardPrefer(Move::kRight)), Move::kRight);
+  const Move second = t.Choose(P(1, 1), GuardPrefer(Move::kRight));
   EXPECT_NE(second, Move::kRight);
   EXPECT_EQ(second, Move::kUp);  // up, down, left unvisited; up has the highest value
-  EXPECT_EQ(g.overrides(), 1);
+  EXPECT_EQ(t.g.overrides(), 1);
 }
 
 TEST(LoopGuard, ACdmChangeRestartsTheCount) {
-  LoopGuard g;
-  g.Reset(1, 3, 3);
-  std::vector<uint8_t> cdm(9, kGuardCovered);
-  cdm[0] = 0;
-  cdm[8] = 0;
-  g.Choose(0, GuardView(cdm, 3, 3, P(1, 1)), GuardPrefer(Move::kRight), kGuardAll);
-  const uint8_t legal = kGuardAll & static_cast<uint8_t>(~GuardBit(Move::kRight));
+  Guard3x3 t({0, 8});
+  t.Choose(P(1, 1), GuardPrefer(Move::kRight));
   // Another UAV covered (2, 2): the CDM changed, so the way back to (1, 1) is greedy again.
-  cdm[8] = kGuardCovered;
-  EXPECT_EQ(g.Choose(0, GuardView(cdm, 3, 3, P(1, 2)), GuardPrefer(Move::kLeft), legal), Move::kLeft);
-  EXPECT_EQ(g.overrides(), 0);
+  t.cdm[8] = kGuardCovered;
+  EXPECT_EQ(t.Choose(P(1, 2), GuardPrefer(Move::kLeft), AllBut(Move::kRight)), Move::kLeft);
+  EXPECT_EQ(t.g.overrides(), 0);
 }
 
 TEST(LoopGuard, BreaksATwoCellOscillationAndReachesTheLastCell) {
@@ -112,7 +114,9 @@ TEST(LoopGuard, BreaksATwoCellOscillationAndReachesTheLastCell) {
   const int cols = 5;
   std::vector<uint8_t> cdm(cols, kGuardCovered);
   cdm[4] = 0;
-  auto values = [](Pos p) { return p.col == 0 ? GuardPrefer(Move::kRight) : GuardPrefer(Move::kLeft); };
+  auto values = [](Pos p) {
+    return p.col == 0 ? GuardPrefer(Move::kRight) : GuardPrefer(Move::kLeft);
+  };
   auto legal = [&](Pos p) {
     uint8_t m = GuardBit(Move::kLeft) | GuardBit(Move::kRight);
     if (p.col == 0) m &= static_cast<uint8_t>(~GuardBit(Move::kLeft));
@@ -125,7 +129,8 @@ TEST(LoopGuard, BreaksATwoCellOscillationAndReachesTheLastCell) {
     Pos p = P(0, 1);
     for (int step = 0; step < 100; ++step) {
       const auto v = GuardView(cdm, 1, cols, p);
-      const Move m = guarded ? g.Choose(0, v, values(p), legal(p)) : GreedyMove(values(p), legal(p));
+      const Move m =
+          guarded ? g.Choose(0, v, values(p), legal(p)) : GreedyMove(values(p), legal(p));
       p = world::Apply(p, m);
       if (p.col == cols - 1) return step + 1;
     }

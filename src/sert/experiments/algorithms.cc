@@ -11,9 +11,16 @@
 namespace sert::experiments {
 
 const std::vector<std::string>& AlgorithmNames() {
-  static const std::vector<std::string> kNames = {
-      "sert-dqn", "sert-dqn-shared", "sert-dqn-independent", "sert-dqn+", "sert-dqn-guard",
-      "sert-dqn+guard", "madqn", "qmix", "vdn", "greedy"};
+  static const std::vector<std::string> kNames = {"sert-dqn",
+                                                  "sert-dqn-shared",
+                                                  "sert-dqn-independent",
+                                                  "sert-dqn+",
+                                                  "sert-dqn-guard",
+                                                  "sert-dqn+guard",
+                                                  "madqn",
+                                                  "qmix",
+                                                  "vdn",
+                                                  "greedy"};
   return kNames;
 }
 
@@ -73,9 +80,8 @@ Evaluator::Evaluator(const AlgoMode& mode, const std::string& run_dir,
                run_cfg.learner.algo, mode.name, mode.learner_algo);
   }
   const bool plus = mode.kind == EvalKind::kFaultTolerant;
-  auto policy =
-      train::MakeEvalPolicy(run_dir, member, run_cfg, scenario, "", world, plus, mode.loop_guard,
-                            mode.name);
+  auto policy = train::MakeEvalPolicy(run_dir, member, run_cfg, scenario, "", world, plus,
+                                      mode.loop_guard, mode.name);
   if (plus) hook_ = policy.get();
   policy_ = std::move(policy);
 }

@@ -149,8 +149,7 @@ json PairedSummary(const ExperimentSpec& spec, const std::vector<json>& results)
   json faults_vs_nofault = json::array();
   json guard_vs_plain = json::array();
   auto has = [&](const char* algo) {
-    return std::find(spec.algorithms.begin(), spec.algorithms.end(), algo) !=
-           spec.algorithms.end();
+    return std::find(spec.algorithms.begin(), spec.algorithms.end(), algo) != spec.algorithms.end();
   };
   const bool both = has(kPlus) && has(kStale);
   for (const Condition& cond : spec.conditions) {

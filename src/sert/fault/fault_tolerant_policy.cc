@@ -194,8 +194,8 @@ void FaultTolerantPolicy::BeforeStep(Env& env, const uint8_t* returning) {
     const QRow q = Values(j, shadow);
     const QRow values = LostUavValues(q, q_int_last_[u], survivors_);
     const uint8_t legal = assign_.learner->ActionMask(shadow, ShadowLegal(env, from));
-    const Move m = loop_guard_ ? shadow_guard_.Choose(j, shadow, values, legal)
-                               : GreedyMove(values, legal);
+    const Move m =
+        loop_guard_ ? shadow_guard_.Choose(j, shadow, values, legal) : GreedyMove(values, legal);
     Pos to = world::Apply(from, m);
     // A move into a known obstacle is blocked: the UAV hovers.
     if (env.ugv_broadcast_cdm()[to.row * env.cols() + to.col] == kObstacle) to = from;

@@ -71,7 +71,6 @@ class FaultTolerantPolicy final : public world::Policy, public UgvHook {
   Networks networks_flown(int uav) const { return flown_[static_cast<size_t>(uav)]; }
   // The UAVs' moves this episode that the loop guard changed (0 without the guard).
   int loop_guard_overrides() const { return guard_.overrides(); }
-  bool loop_guard() const { return loop_guard_; }
   // The number of UAVs in the mission, the N of the lost-UAV rule.
   int survivors() const { return survivors_; }
   // The UGV's view of UAV `uav` for its shadow (see above).

@@ -27,8 +27,7 @@ void LoopGuard::Reset(int uavs, int rows, int cols) {
 Move LoopGuard::Choose(int uav, const world::LocalView& view, const QRow& values, uint8_t legal) {
   SERT_CHECK(view.rows == rows_ && view.cols == cols_ && legal != 0);
   Track& t = track_[static_cast<size_t>(uav)];
-  const int covered =
-      static_cast<int>(std::count(view.cdm, view.cdm + cells_, kCovered));
+  const int covered = static_cast<int>(std::count(view.cdm, view.cdm + cells_, kCovered));
   if (covered != t.covered) {
     // The CDM changed: a fresh count.
     std::fill_n(&visits_[static_cast<size_t>(uav * cells_)], cells_, 0);

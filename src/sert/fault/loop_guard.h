@@ -37,7 +37,7 @@ class LoopGuard {
 
  private:
   struct Track {
-    int covered = -1;  // covered cells in the CDM at the last call (-1: none yet)
+    int covered = -1;   // covered cells in the CDM at the last call (-1: none yet)
     world::Pos target;  // where the last move was to take the UAV
   };
   uint16_t& Visits(int uav, world::Pos p) {
