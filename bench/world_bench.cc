@@ -97,8 +97,9 @@ void BM_EnvStepEncodeLocal(benchmark::State& state, const char* preset) {
   RunSteps(state, preset, true);
 }
 
-// One local observation (view + encoding) of UAV 0, mid-episode.
-void BM_EncodeLocal(benchmark::State& state, const char* preset) {
+// One local observation (view + encoding) of UAV 0, mid-episode, in the given frame (the
+// window frame is the default learner's: its path-distance planes take four BFS per call).
+void EncodeLocalIn(benchmark::State& state, const char* preset, sert::world::ObsSpec frame) {
   auto world = PresetWorld(preset);
   Env env(world);
   env.Reset(7);
@@ -110,14 +111,22 @@ void BM_EncodeLocal(benchmark::State& state, const char* preset) {
     env.Step();
   }
   std::vector<float> obs(
-      static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols())));
+      static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols(), frame)));
   sert::world::LocalScratch scratch;
   for (auto _ : state) {
-    const auto view = sert::world::MakeLocalView(env, 0, sert::world::ObsKind::kLocal, scratch);
+    const auto view =
+        sert::world::MakeLocalView(env, 0, sert::world::ObsKind::kLocal, scratch, frame);
     sert::world::EncodeLocal(view, obs.data());
     benchmark::DoNotOptimize(obs.data());
     benchmark::ClobberMemory();
   }
+}
+
+void BM_EncodeLocal(benchmark::State& state, const char* preset) {
+  EncodeLocalIn(state, preset, {});
+}
+void BM_EncodeLocalWindow(benchmark::State& state, const char* preset) {
+  EncodeLocalIn(state, preset, sert::world::ObsFrame::kWindow);
 }
 
 // The UGV's global state, for reference (QMIX / SERT-DQN's intermediate network input).
@@ -142,6 +151,8 @@ BENCHMARK_CAPTURE(BM_EnvStepEncodeLocal, paper_small_5x5_2uav, "paper-small");
 BENCHMARK_CAPTURE(BM_EnvStepEncodeLocal, paper_large_15x15_5uav, "paper-large");
 BENCHMARK_CAPTURE(BM_EncodeLocal, 5x5, "paper-small");
 BENCHMARK_CAPTURE(BM_EncodeLocal, 15x15, "paper-large");
+BENCHMARK_CAPTURE(BM_EncodeLocalWindow, 5x5, "paper-small");
+BENCHMARK_CAPTURE(BM_EncodeLocalWindow, 15x15, "paper-large");
 BENCHMARK_CAPTURE(BM_EncodeGlobal, 5x5_2uav, "paper-small");
 BENCHMARK_CAPTURE(BM_EncodeGlobal, 15x15_5uav, "paper-large");
 

@@ -330,6 +330,65 @@ TEST(WindowFrame, FrontierDistancesAreShortestPathsAroundKnownObstacles) {
   EXPECT_EQ(dist[2], 0);
 }
 
+// A plain reference: Bellman-Ford style relaxation until nothing changes (no queue, no bits).
+std::vector<int> ObsTestFrontierByRelaxation(int rows, int cols, const std::vector<uint8_t>& cdm) {
+  std::vector<int> d(cdm.size(), -1);
+  for (size_t c = 0; c < cdm.size(); ++c) {
+    if (cdm[c] != kObs && cdm[c] != kCov) d[c] = 0;
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int r = 0; r < rows; ++r) {
+      for (int k = 0; k < cols; ++k) {
+        const int c = r * cols + k;
+        if (cdm[static_cast<size_t>(c)] == kObs || d[static_cast<size_t>(c)] == 0) continue;
+        int best = -1;
+        auto take = [&](int n) {
+          const int dn = d[static_cast<size_t>(n)];
+          if (dn >= 0 && (best < 0 || dn + 1 < best)) best = dn + 1;
+        };
+        if (r > 0) take(c - cols);
+        if (r + 1 < rows) take(c + cols);
+        if (k > 0) take(c - 1);
+        if (k + 1 < cols) take(c + 1);
+        if (best >= 0 && (d[static_cast<size_t>(c)] < 0 || best < d[static_cast<size_t>(c)])) {
+          d[static_cast<size_t>(c)] = best;
+          changed = true;
+        }
+      }
+    }
+  }
+  return d;
+}
+
+TEST(WindowFrame, FrontierDistancesEqualAReferenceOnRandomGridsOfEveryWidthClass) {
+  // Widths up to 64 take the bit-parallel BFS, wider ones the queue BFS; both must give the
+  // shortest-path distances. Dense obstacles make walled-in pockets; few uncovered cells make
+  // long paths.
+  uint64_t state = 12345;
+  auto next = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<uint32_t>(state >> 33);
+  };
+  for (const int cols : {1, 2, 5, 15, 31, 63, 64, 65, 70}) {
+    for (const int rows : {1, 3, 15, 40}) {
+      for (int trial = 0; trial < 6; ++trial) {
+        std::vector<uint8_t> cdm(static_cast<size_t>(rows * cols));
+        const uint32_t obstacle_pct = 5 + 10 * static_cast<uint32_t>(trial % 3);
+        const uint32_t free_pct = trial < 3 ? 2 : 40;
+        for (uint8_t& c : cdm) {
+          const uint32_t u = next() % 100;
+          c = u < obstacle_pct ? kObs : (u < obstacle_pct + free_pct ? kFree : kCov);
+        }
+        std::vector<int> dist(cdm.size(), 99);
+        FrontierDistances(rows, cols, cdm.data(), dist.data());
+        EXPECT_EQ(dist, ObsTestFrontierByRelaxation(rows, cols, cdm))
+            << rows << " x " << cols << ", trial " << trial;
+      }
+    }
+  }
+}
+
 TEST(WindowFrame, FineWindowCoarseBlocksAndMoveScalarsOnAHandBuiltView) {
   // Grid 2 x 3:     row 0: C C #      UAV at (0, 1); another UAV at (1, 2), an earlier
   //                 row 1: . C .      target at (0, 0).

@@ -2,6 +2,7 @@
 #include "sert/world/observation.h"
 
 #include <algorithm>
+#include <bit>
 #include <vector>
 
 #include "sert/world/others_view.h"
@@ -87,19 +88,27 @@ struct WindowScratch {
   std::vector<int> self;   // from the UAV
   std::vector<int> other;  // from the nearest other UAV
   std::vector<int> queue;
+  std::vector<int> left_sum;      // (rows + 1) × (cols + 1) summed-area table of cells left
+  std::vector<int> obstacle_sum;  // and of known obstacles
 };
-WindowScratch& Scratch(int cells) {
+WindowScratch& Scratch(int rows, int cols) {
   thread_local WindowScratch s;
+  const int cells = rows * cols;
   if (static_cast<int>(s.dist.size()) < cells) {
     for (auto* v : {&s.dist, &s.mine, &s.self, &s.other, &s.queue})
       v->resize(static_cast<size_t>(cells));
+  }
+  const auto sums = static_cast<size_t>((rows + 1) * (cols + 1));
+  if (s.left_sum.size() < sums) {
+    s.left_sum.resize(sums);
+    s.obstacle_sum.resize(sums);
   }
   return s;
 }
 
 // Multi-source BFS through cells not known to be obstacles from the `sources` cells already
-// at distance 0 in `dist` (every other entry −1).
-void Bfs(int rows, int cols, const uint8_t* cdm, int* dist, int* queue, int tail) {
+// at distance 0 in `dist` (every other entry −1): the queue form, for grids wider than 64.
+void QueueBfs(int rows, int cols, const uint8_t* cdm, int* dist, int* queue, int tail) {
   int head = 0;
   while (head < tail) {
     const int c = queue[head++];
@@ -118,29 +127,115 @@ void Bfs(int rows, int cols, const uint8_t* cdm, int* dist, int* queue, int tail
   }
 }
 
-void FrontierBfs(int rows, int cols, const uint8_t* cdm, int* dist, int* queue) {
-  const int cells = rows * cols;
+// The same BFS, bit-parallel, for grids up to 64 columns: row r is a 64-bit word (bit k =
+// column k), and one BFS layer is the frontier shifted four ways, masked by the passable cells
+// not reached yet, over the rows next to the frontier only. A BFS layer is unique, so the
+// distances equal QueueBfs's; on 15 × 15 it is several times faster (bench/world_bench
+// EncodeLocalWindow).
+struct BfsRows {
+  std::vector<uint64_t> passable, seen, front, next;
+};
+
+// A grid as the BFS reads it: the CDM, and for the bit-parallel form its passable rows, built
+// once per encoding for its four searches.
+struct BfsGrid {
+  int rows = 0;
+  int cols = 0;
+  const uint8_t* cdm = nullptr;
+  BfsRows* bits = nullptr;  // null: the queue form
+};
+
+BfsGrid MakeBfsGrid(int rows, int cols, const uint8_t* cdm) {
+  BfsGrid g{rows, cols, cdm, nullptr};
+  if (cols > 64) return g;
+  thread_local BfsRows m;
+  if (static_cast<int>(m.passable.size()) < rows) {
+    for (auto* v : {&m.passable, &m.seen, &m.front, &m.next}) v->resize(static_cast<size_t>(rows));
+  }
+  for (int r = 0; r < rows; ++r) {
+    uint64_t bits = 0;
+    const uint8_t* row = cdm + r * cols;
+    for (int k = 0; k < cols; ++k) bits |= static_cast<uint64_t>(row[k] != kObstacle) << k;
+    m.passable[static_cast<size_t>(r)] = bits;
+  }
+  g.bits = &m;
+  return g;
+}
+
+// `stop_near` ≥ 0: stop one layer after that cell is reached, which leaves exact distances at
+// it and its four neighbours (a neighbour is at most one layer further) and −1 beyond.
+void BitBfs(const BfsGrid& g, int* dist, const int* sources, int count, int stop_near) {
+  const int rows = g.rows, cols = g.cols;
+  const uint64_t* passable = g.bits->passable.data();
+  uint64_t* seen = g.bits->seen.data();
+  uint64_t* front = g.bits->front.data();
+  uint64_t* next = g.bits->next.data();
+  std::fill_n(seen, rows, uint64_t{0});
+  std::fill_n(front, rows, uint64_t{0});
+  int lo = rows, hi = -1;  // the rows holding the frontier
+  for (int s = 0; s < count; ++s) {
+    const int r = sources[s] / cols, k = sources[s] % cols;
+    front[r] |= uint64_t{1} << k;
+    seen[r] |= uint64_t{1} << k;
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  for (int d = 1; lo <= hi; ++d) {
+    if (stop_near >= 0 && dist[stop_near] >= 0 && dist[stop_near] < d - 1) return;
+    const int a = std::max(0, lo - 1), b = std::min(rows - 1, hi + 1);
+    for (int r = a; r <= b; ++r) {
+      uint64_t reach = front[r] << 1 | front[r] >> 1;
+      if (r > 0) reach |= front[r - 1];
+      if (r + 1 < rows) reach |= front[r + 1];
+      next[r] = reach & passable[r] & ~seen[r];
+    }
+    lo = rows;
+    hi = -1;
+    for (int r = a; r <= b; ++r) {
+      front[r] = next[r];
+      if (next[r] == 0) continue;
+      seen[r] |= next[r];
+      lo = std::min(lo, r);
+      hi = r;
+      for (uint64_t bits = next[r]; bits != 0; bits &= bits - 1)
+        dist[r * cols + std::countr_zero(bits)] = d;
+    }
+  }
+}
+
+// The whole-grid BFS; with `stop_near` ≥ 0 only the distances at that cell and its four
+// neighbours are promised (the others may stay −1).
+void Bfs(const BfsGrid& g, int* dist, int* queue, int tail, int stop_near = -1) {
+  if (g.bits != nullptr) {
+    BitBfs(g, dist, queue, tail, stop_near);
+  } else {
+    QueueBfs(g.rows, g.cols, g.cdm, dist, queue, tail);
+  }
+}
+
+void FrontierBfs(const BfsGrid& g, int* dist, int* queue) {
+  const int cells = g.rows * g.cols;
   int tail = 0;
   for (int c = 0; c < cells; ++c) {
-    if (cdm[c] == kObstacle || cdm[c] == kCovered) {
+    if (g.cdm[c] == kObstacle || g.cdm[c] == kCovered) {
       dist[c] = -1;
     } else {
       dist[c] = 0;
       queue[tail++] = c;
     }
   }
-  Bfs(rows, cols, cdm, dist, queue, tail);
+  Bfs(g, dist, queue, tail);
 }
 
 // Path distances from the UAV (`self`) and from the nearest other UAV it knows of (`other`).
-void UavDistances(const LocalView& v, WindowScratch& s) {
+void UavDistances(const LocalView& v, const BfsGrid& g, WindowScratch& s) {
   const int cells = v.rows * v.cols;
   std::fill_n(s.self.data(), cells, -1);
   std::fill_n(s.other.data(), cells, -1);
   const int here = v.self.row * v.cols + v.self.col;
   s.self[static_cast<size_t>(here)] = 0;
   s.queue[0] = here;
-  Bfs(v.rows, v.cols, v.cdm, s.self.data(), s.queue.data(), 1);
+  Bfs(g, s.self.data(), s.queue.data(), 1);
   int tail = 0;
   for (int k = 0; k < v.num_others; ++k) {
     const int c = v.others[k].row * v.cols + v.others[k].col;
@@ -148,7 +243,7 @@ void UavDistances(const LocalView& v, WindowScratch& s) {
     s.other[static_cast<size_t>(c)] = 0;
     s.queue[static_cast<size_t>(tail++)] = c;
   }
-  Bfs(v.rows, v.cols, v.cdm, s.other.data(), s.queue.data(), tail);
+  Bfs(g, s.other.data(), s.queue.data(), tail);
 }
 
 // Share of a cell left to cover: +1 the UAV is strictly nearer, −1 another is, 0 a tie.
@@ -170,10 +265,11 @@ void EncodeWindow(const LocalView& v, float* out) {
   const int ccells = coarse * coarse;
   const int total = LocalObsSize(v.rows, v.cols, v.frame);
   std::fill(out, out + total, 0.0f);
-  WindowScratch& scratch = Scratch(v.rows * v.cols);
+  WindowScratch& scratch = Scratch(v.rows, v.cols);
   int* dist = scratch.dist.data();
-  FrontierBfs(v.rows, v.cols, v.cdm, dist, scratch.queue.data());
-  UavDistances(v, scratch);
+  const BfsGrid grid = MakeBfsGrid(v.rows, v.cols, v.cdm);
+  FrontierBfs(grid, dist, scratch.queue.data());
+  UavDistances(v, grid, scratch);
   // Distances to the nearest cell of the UAV's own share (ties included); where it has none,
   // to any cell left.
   int* mine = scratch.mine.data();
@@ -190,7 +286,8 @@ void EncodeWindow(const LocalView& v, float* out) {
     if (tail == 0) {
       std::copy_n(dist, cells, mine);
     } else {
-      Bfs(v.rows, v.cols, v.cdm, mine, scratch.queue.data(), tail);
+      // Only the move scalars read `mine`, at the UAV and its neighbours.
+      Bfs(grid, mine, scratch.queue.data(), tail, v.self.row * v.cols + v.self.col);
     }
   }
   auto on_grid = [&](int r, int c) { return r >= 0 && r < v.rows && c >= 0 && c < v.cols; };
@@ -231,28 +328,45 @@ void EncodeWindow(const LocalView& v, float* out) {
   float* cout = out + kWindowPlanes * fcells;
   const float inv = 1.0f / static_cast<float>(B * B);
   const int cr0 = v.self.row - C * B - B / 2, cc0 = v.self.col - C * B - B / 2;
-  for (int br = 0; br < coarse; ++br) {
-    for (int bc = 0; bc < coarse; ++bc) {
-      int left = 0, blocked = 0;
-      for (int dr = 0; dr < B; ++dr) {
-        const int r = cr0 + br * B + dr;
-        for (int dc = 0; dc < B; ++dc) {
-          const int c = cc0 + bc * B + dc;
-          if (!on_grid(r, c)) {
-            ++blocked;
-            continue;
-          }
-          const uint8_t cell = v.cdm[r * v.cols + c];
-          if (cell == kObstacle) {
-            ++blocked;
-          } else if (cell != kCovered) {
-            ++left;
-          }
-        }
+  // Counts per block from summed-area tables of the cells left and the known obstacles: a
+  // block's cells off the grid count as blocked. O(1) per block instead of B² cell reads (on
+  // 5 × 5 nearly every one of the 729 cells of a 9 × 9 × 3 × 3 window is off the grid).
+  {
+    const int w = v.cols + 1;
+    int* left_sum = scratch.left_sum.data();
+    int* obst_sum = scratch.obstacle_sum.data();
+    std::fill_n(left_sum, w, 0);
+    std::fill_n(obst_sum, w, 0);
+    for (int r = 0; r < v.rows; ++r) {
+      int row_left = 0, row_obst = 0;
+      left_sum[(r + 1) * w] = 0;
+      obst_sum[(r + 1) * w] = 0;
+      for (int c = 0; c < v.cols; ++c) {
+        const uint8_t cell = v.cdm[r * v.cols + c];
+        row_obst += cell == kObstacle ? 1 : 0;
+        row_left += cell != kObstacle && cell != kCovered ? 1 : 0;
+        left_sum[(r + 1) * w + c + 1] = left_sum[r * w + c + 1] + row_left;
+        obst_sum[(r + 1) * w + c + 1] = obst_sum[r * w + c + 1] + row_obst;
       }
-      const int b = br * coarse + bc;
-      cout[b] = static_cast<float>(left) * inv;
-      cout[ccells + b] = static_cast<float>(blocked) * inv;
+    }
+    auto rect = [w](const int* sum, int ra, int rb, int ca, int cb) {
+      return sum[rb * w + cb] - sum[ra * w + cb] - sum[rb * w + ca] + sum[ra * w + ca];
+    };
+    for (int br = 0; br < coarse; ++br) {
+      const int ra = std::clamp(cr0 + br * B, 0, v.rows);
+      const int rb = std::clamp(cr0 + br * B + B, 0, v.rows);
+      for (int bc = 0; bc < coarse; ++bc) {
+        const int ca = std::clamp(cc0 + bc * B, 0, v.cols);
+        const int cb = std::clamp(cc0 + bc * B + B, 0, v.cols);
+        int left = 0, blocked = B * B;
+        if (ra < rb && ca < cb) {
+          left = rect(left_sum, ra, rb, ca, cb);
+          blocked = B * B - (rb - ra) * (cb - ca) + rect(obst_sum, ra, rb, ca, cb);
+        }
+        const int b = br * coarse + bc;
+        cout[b] = static_cast<float>(left) * inv;
+        cout[ccells + b] = static_cast<float>(blocked) * inv;
+      }
     }
   }
   for (int k = 0; k < v.num_others; ++k) {
@@ -304,7 +418,7 @@ uint8_t SafeMoves(const LocalView& v, uint8_t legal) {
 
 void FrontierDistances(int rows, int cols, const uint8_t* cdm, int* dist) {
   std::vector<int> queue(static_cast<size_t>(rows * cols));
-  FrontierBfs(rows, cols, cdm, dist, queue.data());
+  FrontierBfs(MakeBfsGrid(rows, cols, cdm), dist, queue.data());
 }
 
 void EncodeLocal(const LocalView& v, float* out) {
