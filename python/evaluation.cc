@@ -51,14 +51,9 @@ MetricsColumns EvaluateRun(const EvaluateRequest& req) {
   const int fleet = sc.world->num_uavs();
   const std::string member = train::RunForFleet(req.run, fleet);
   const train::RunConfig run_cfg = train::ReadRunConfig(member);
-  const std::string algo = req.algo.empty() ? run_cfg.learner.algo : req.algo;
-  const bool plus = algo == "sert-dqn+";
-  if (!plus && algo != run_cfg.learner.algo) {
-    ThrowInput(
-        "algo {} does not match the run's learner.algo = \"{}\" (a run evaluates its own "
-        "algorithm, or sert-dqn+ for a sert-dqn run)",
-        algo, run_cfg.learner.algo);
-  }
+  const train::EvalAlgo resolved = train::ResolveEvalAlgo(req.algo, run_cfg.learner.algo, "algo");
+  const std::string& algo = resolved.name;
+  const bool plus = resolved.plus;
   const auto policy = train::MakeEvalPolicy(req.run, member, run_cfg, sc.config, sc.base_dir,
                                             *sc.world, plus, req.loop_guard, algo);
   world::Env env(sc.world);

@@ -129,14 +129,10 @@ void RunEval(const EvalArgs& args) {
 
   const std::string member = train::RunForFleet(args.run_dir, fleet);
   const train::RunConfig run_cfg = train::ReadRunConfig(member);
-  const std::string algo = args.algo.empty() ? run_cfg.learner.algo : args.algo;
-  const bool plus = algo == "sert-dqn+";
-  if (!plus && algo != run_cfg.learner.algo) {
-    ThrowInput(
-        "--algo {} does not match the run's learner.algo = \"{}\" (a run evaluates its own "
-        "algorithm, or sert-dqn+ for a sert-dqn run)",
-        algo, run_cfg.learner.algo);
-  }
+  const train::EvalAlgo resolved =
+      train::ResolveEvalAlgo(args.algo, run_cfg.learner.algo, "--algo");
+  const std::string& algo = resolved.name;
+  const bool plus = resolved.plus;
   const auto policy = train::MakeEvalPolicy(args.run_dir, member, run_cfg, sc.config, src.base_dir,
                                             *sc.world, plus, args.loop_guard, algo);
 

@@ -10,6 +10,7 @@
 
 #include "sert/core/error.h"
 #include "sert/planners/rollout.h"
+#include "sert/train/eval_policy.h"
 #include "sert/train/trainer.h"
 #include "sert/world/env.h"
 #include "sert/world/world.h"
@@ -139,6 +140,26 @@ TEST(EvaluateTest, AnotherGridOrFleetIsAnInputErrorNamingTheModel) {
   world::Env env(world);
   CheckedPolicy checked(policy);
   EXPECT_GT(planners::RunEpisode(env, checked, 5).steps, 0);
+}
+
+TEST(ResolveEvalAlgo, TheRunsOwnAlgorithmOrSertDqnPlusAndAnErrorNamingTheOption) {
+  EXPECT_EQ(ResolveEvalAlgo("", "qmix", "--algo").name, "qmix");
+  EXPECT_FALSE(ResolveEvalAlgo("", "qmix", "--algo").plus);
+  EXPECT_EQ(ResolveEvalAlgo("sert-dqn", "sert-dqn", "--algo").name, "sert-dqn");
+  const EvalAlgo plus = ResolveEvalAlgo("sert-dqn+", "sert-dqn", "algo");
+  EXPECT_EQ(plus.name, "sert-dqn+");
+  EXPECT_TRUE(plus.plus);
+  for (const char* option : {"--algo", "algo"}) {
+    try {
+      ResolveEvalAlgo("madqn", "sert-dqn", option);
+      ADD_FAILURE() << "no error for " << option;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                std::string(option) +
+                    " madqn does not match the run's learner.algo = \"sert-dqn\" (a run "
+                    "evaluates its own algorithm, or sert-dqn+ for a sert-dqn run)");
+    }
+  }
 }
 
 }  // namespace

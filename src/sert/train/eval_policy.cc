@@ -1,10 +1,25 @@
 // The evaluation policy of a trained run (see eval_policy.h).
 #include "sert/train/eval_policy.h"
 
+#include "sert/core/error.h"
 #include "sert/train/evaluate.h"
 #include "sert/train/policy_bank_run.h"
 
 namespace sert::train {
+
+EvalAlgo ResolveEvalAlgo(const std::string& requested, const std::string& run_algo,
+                         std::string_view option) {
+  EvalAlgo a;
+  a.name = requested.empty() ? run_algo : requested;
+  a.plus = a.name == "sert-dqn+";
+  if (!a.plus && a.name != run_algo) {
+    ThrowInput(
+        "{} {} does not match the run's learner.algo = \"{}\" (a run evaluates its own "
+        "algorithm, or sert-dqn+ for a sert-dqn run)",
+        option, a.name, run_algo);
+  }
+  return a;
+}
 
 std::unique_ptr<fault::FaultTolerantPolicy> MakeEvalPolicy(
     const std::string& run_dir, const std::string& member, const RunConfig& member_cfg,

@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "sert/fault/fault_tolerant_policy.h"
 #include "sert/train/run_config.h"
@@ -14,6 +15,16 @@
 #include "sert/world/world.h"
 
 namespace sert::train {
+
+// The algorithm an evaluation of a run flies: `requested`, or the run's own learner.algo when
+// empty; anything but the run's algorithm or sert-dqn+ (SERT-DQN+'s execution of a run) is an
+// InputError naming `option` ("--algo" on the command line, "algo" from Python).
+struct EvalAlgo {
+  std::string name;
+  bool plus = false;  // sert-dqn+
+};
+EvalAlgo ResolveEvalAlgo(const std::string& requested, const std::string& run_algo,
+                         std::string_view option);
 
 // `member` is RunForFleet(run_dir, world.num_uavs()) and `member_cfg` its config; the bank's
 // members are loaded for `scenario` (file paths relative to `base_dir`). `plus` selects
