@@ -170,6 +170,8 @@ TEST_F(SertCli, BadInputIsOneLineAndExitCode2) {
   ExpectInputError("simulate --preset paper-large --planner optimal --episodes 1 --out out",
                    "planner 'optimal') handles at most 36 free cells, free cells x UAVs <= 75 "
                    "and 4 UAVs; this episode has ");
+  ExpectInputError("simulate --preset paper-large --planner optimal-online --episodes 1 --out out",
+                   "planner 'optimal-online') handles at most 36 free cells");
   ExpectInputError("map show nowhere.map", "nowhere.map");
   ExpectInputError("", "give a command: simulate, ");
   ExpectInputError("fly", "fly");

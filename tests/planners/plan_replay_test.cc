@@ -128,8 +128,9 @@ TEST(PlanReplay, FactoryLoadsPlanFiles) {
               HasSubstr("only read by planner 'plan'"));
   EXPECT_THAT(ErrorOf([&] { MakePlanner("astar", *world); }),
               HasSubstr("unknown planner 'astar' (known planners: greedy, boustrophedon, "
-                        "random, plan, optimal)"));
-  for (const std::string name : {"greedy", "boustrophedon", "random", "optimal"}) {
+                        "random, plan, optimal, optimal-online)"));
+  for (const std::string name :
+       {"greedy", "boustrophedon", "random", "optimal", "optimal-online"}) {
     EXPECT_EQ(MakePlanner(name, *world)->Name(), name);
   }
 }

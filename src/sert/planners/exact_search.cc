@@ -145,9 +145,9 @@ ExactPlan ExactSearch::Solve(const ExactRequest& request) {
   const int f = reach.num_reached();
   if (f > kMaxExactFreeCells || f * n > kMaxExactCellsTimesUavs || n > kMaxExactUavs) {
     ThrowInput(
-        "the exact search (planner 'optimal') handles at most {} free cells, free cells x UAVs "
+        "the exact search (planner '{}') handles at most {} free cells, free cells x UAVs "
         "<= {} and {} UAVs; this episode has {} reachable free cells x {} UAVs = {}",
-        kMaxExactFreeCells, kMaxExactCellsTimesUavs, kMaxExactUavs, f, n, f * n);
+        request.planner, kMaxExactFreeCells, kMaxExactCellsTimesUavs, kMaxExactUavs, f, n, f * n);
   }
   const ExactModel model(truth, request.positions, request.mask_obstacle_moves);
   model_ = &model;
@@ -179,9 +179,10 @@ ExactPlan ExactSearch::Solve(const ExactRequest& request) {
   plan.first_bound = h0;
   auto no_plan_within = [&] {
     ThrowInput(
-        "the exact search (planner 'optimal') found no joint plan that covers the {} reachable "
+        "the exact search (planner '{}') found no joint plan that covers the {} reachable "
         "cells within {} steps ({})",
-        f, max_steps, max_steps < request.max_steps ? "its limit" : "the endurance");
+        request.planner, f, max_steps,
+        max_steps < request.max_steps ? "its limit" : "the endurance");
   };
   if (h0 > max_steps) no_plan_within();
 
@@ -190,6 +191,7 @@ ExactPlan ExactSearch::Solve(const ExactRequest& request) {
   joint_moves_ = 0;
   max_joint_moves_ = request.max_joint_moves;
   uav_collisions_ = request.uav_collisions;
+  planner_ = request.planner;
   for (int bound = h0;;) {
     ++plan.iterations;
     const auto depths = static_cast<size_t>(bound) + 1;
@@ -221,9 +223,9 @@ ExactPlan ExactSearch::Solve(const ExactRequest& request) {
     }
     if (!cut_) {
       ThrowInput(
-          "the exact search (planner 'optimal') found no joint plan that covers the {} "
+          "the exact search (planner '{}') found no joint plan that covers the {} "
           "reachable cells: the collision rules trap the fleet",
-          f);
+          request.planner, f);
     }
     bound = std::max(bound + 1, result);
     if (bound > max_steps) no_plan_within();
@@ -319,9 +321,9 @@ int ExactSearch::Dfs(int depth, int bound) {
   ++expanded_;
   if (joint_moves_ > max_joint_moves_) {
     ThrowInput(
-        "the exact search (planner 'optimal') gave up after {} joint moves from {} states (its "
+        "the exact search (planner '{}') gave up after {} joint moves from {} states (its "
         "limit is {} joint moves); this instance is too hard for it",
-        joint_moves_, expanded_, max_joint_moves_);
+        planner_, joint_moves_, expanded_, max_joint_moves_);
   }
   Expand(depth, bound);
   const Child* kids = &children_[static_cast<size_t>(depth) * static_cast<size_t>(max_children_)];

@@ -31,6 +31,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "sert/planners/exact_model.h"
@@ -63,6 +64,7 @@ struct ExactRequest {
   // false: the relaxation without collisions between UAVs (ExactModel::Resolve), for
   // comparison only; its plans do not replay in the environment.
   bool uav_collisions = true;
+  std::string planner = "optimal";  // the planner the errors name
 };
 
 struct ExactPlan {
@@ -99,6 +101,7 @@ class ExactSearch {
   int64_t max_joint_moves_ = 0;
   bool uav_collisions_ = true;
   bool cut_ = false;
+  std::string planner_;  // the request's, for the errors
   // Per depth: the state on the path, its key, and the children being tried.
   std::vector<uint8_t> path_pos_;  // [depth * kMaxExactUavs + i]
   std::vector<uint64_t> path_mask_;

@@ -5,14 +5,15 @@
 #include "sert/planners/boustrophedon.h"
 #include "sert/planners/greedy.h"
 #include "sert/planners/optimal.h"
+#include "sert/planners/optimal_online.h"
 #include "sert/planners/plan_replay.h"
 #include "sert/planners/random_policy.h"
 
 namespace sert::planners {
 
 const std::vector<std::string>& PlannerNames() {
-  static const std::vector<std::string> kNames = {"greedy", "boustrophedon", "random", "plan",
-                                                  "optimal"};
+  static const std::vector<std::string> kNames = {"greedy", "boustrophedon", "random",
+                                                  "plan",   "optimal",       "optimal-online"};
   return kNames;
 }
 
@@ -30,6 +31,7 @@ std::unique_ptr<world::Policy> MakePlanner(std::string_view name, const world::W
   if (name == "boustrophedon") return std::make_unique<BoustrophedonPolicy>();
   if (name == "random") return std::make_unique<RandomPolicy>();
   if (name == "optimal") return std::make_unique<OptimalPolicy>();
+  if (name == "optimal-online") return std::make_unique<OnlineOptimalPolicy>();
   std::string known;
   for (const auto& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
   ThrowInput("unknown planner '{}' (known planners: {})", name, known);

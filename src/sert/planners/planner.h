@@ -1,7 +1,8 @@
 // The factory of the non-learning planners: greedy (greedy.h), boustrophedon
-// (boustrophedon.h), random (random_policy.h), plan (plan_replay.h) and the exact reference
-// optimal (optimal.h). Each is a
-// world::Policy driven by planners::RunEpisode like any learned policy.
+// (boustrophedon.h), random (random_policy.h), plan (plan_replay.h), the exact reference
+// optimal (optimal.h) and the exact planner on the fleet's map, optimal-online
+// (optimal_online.h). Each is a world::Policy driven by planners::RunEpisode like any learned
+// policy.
 #pragma once
 
 #include <memory>
