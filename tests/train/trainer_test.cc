@@ -179,6 +179,24 @@ TEST(TrainerTest, AnOutOfRangeConfigIsRejectedBeforeAnythingIsWritten) {
   EXPECT_FALSE(fs::exists(fs::path(run) / "config.toml"));
 }
 
+TEST(TrainerTest, DemonstrationsFromAnExactPlannerPastItsLimitsFailBeforeAnythingIsWritten) {
+  TempDir tmp;
+  RunConfig cfg = TinyRun();
+  cfg.scenario = PresetRunConfig("paper-large", "strong").scenario;  // 15 x 15: 220 free cells
+  cfg.learner.demonstrations = "optimal-online";
+  const std::string run = tmp.Sub("run");
+  try {
+    Train(cfg, "", run, Quiet());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.demonstrations = \"optimal-online\": the exact "
+                                         "search (planner 'optimal-online') handles at most 36"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(run));
+}
+
 TEST(TrainerTest, ResumeWithoutARunIsAnInputError) {
   TempDir tmp;
   // Not a run directory at all.

@@ -1,11 +1,35 @@
 // Planner demonstrations in the replay store (see demonstrations.h).
 #include "sert/train/demonstrations.h"
 
+#include "sert/core/error.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 
 namespace sert::train {
+
+namespace {
+uint64_t DemoRunSeed(uint64_t seed, size_t planner) {
+  return DeriveSeed(seed, 0xDE30 + static_cast<uint64_t>(planner));
+}
+}  // namespace
+
+void CheckDemonstrations(const agents::LearnerConfig& cfg,
+                         std::shared_ptr<const world::World> world, uint64_t seed) {
+  const auto planners = agents::DemonstrationPlanners(cfg);
+  for (size_t p = 0; p < planners.size(); ++p) {
+    if (planners[p] != "optimal" && planners[p] != "optimal-online") continue;
+    world::Env env(world);
+    auto policy = planners::MakePlanner(planners[p], *world);
+    const uint64_t episode_seed = planners::EpisodeSeed(DemoRunSeed(seed, p), 0);
+    env.Reset(episode_seed);
+    try {
+      policy->BeginEpisode(env, planners::PolicySeed(episode_seed));
+    } catch (const InputError& e) {
+      ThrowInput("learner.demonstrations = \"{}\": {}", cfg.demonstrations, e.what());
+    }
+  }
+}
 
 DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
                                         std::shared_ptr<const world::World> world, uint64_t seed,
@@ -16,7 +40,7 @@ DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
   world::Env env(world);
   for (size_t p = 0; p < planners.size(); ++p) {
     auto policy = planners::MakePlanner(planners[p], *world);
-    const uint64_t run_seed = DeriveSeed(seed, 0xDE30 + static_cast<uint64_t>(p));
+    const uint64_t run_seed = DemoRunSeed(seed, p);
     for (int e = 0; e < cfg.demo_episodes; ++e) {
       const uint64_t episode_seed = planners::EpisodeSeed(run_seed, e);
       env.Reset(episode_seed);

@@ -1,13 +1,14 @@
 // Demonstrations for DQfD-style learning (Hester et al. 2018, "Deep Q-learning from
 // Demonstrations"; README "Learning"): episodes of the non-learning planners of
-// learner.demonstrations (greedy, boustrophedon) played through the same environment as the
-// learner and written into the replay store with the learner's own snapshots, then pinned
-// there for the whole run (replay/transition_store.h). Episode e of planner p (in the order
-// of learner.demonstrations) resets with EpisodeSeed(DeriveSeed(run seed, 0xDE30 + p), e), so
+// learner.demonstrations (greedy, boustrophedon, optimal, optimal-online) played through the same
+// environment as the learner and written into the replay store with the learner's own snapshots,
+// then pinned there for the whole run (replay/transition_store.h). Episode e of planner p (in the
+// order of learner.demonstrations) resets with EpisodeSeed(DeriveSeed(run seed, 0xDE30 + p), e), so
 // the demonstrations never repeat a training episode's seed.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 #include "sert/agents/learner_config.h"
 #include "sert/replay/transition_store.h"
@@ -26,5 +27,11 @@ struct DemonstrationStats {
 DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
                                         std::shared_ptr<const world::World> world, uint64_t seed,
                                         replay::TransitionStore& store);
+
+// Refuses, before a run writes anything, demonstrations its planners cannot give on `world`:
+// the exact planners (optimal, optimal-online) start the first demonstration episode, and an
+// instance past the exact search's limits is an InputError naming learner.demonstrations.
+void CheckDemonstrations(const agents::LearnerConfig& cfg,
+                         std::shared_ptr<const world::World> world, uint64_t seed);
 
 }  // namespace sert::train

@@ -376,7 +376,12 @@ TrainOutcome Train(const RunConfig& cfg, const std::string& config_base_dir,
     agents::MakeLearner(resolved.learner, resolved.replay, *world, 0, 1)
         ->InitPrimaryFrom(resolved.train.init_from);
   }
-  CheckMemoryFits(resolved, *world::World::Make(resolved.scenario), /*with_replay=*/true);
+  {
+    const auto world = world::World::Make(resolved.scenario);
+    CheckMemoryFits(resolved, *world, /*with_replay=*/true);
+    // Demonstrations from an exact planner on a grid past its limits fail now, too.
+    CheckDemonstrations(resolved.learner, world, static_cast<uint64_t>(resolved.train.seed));
+  }
   // One writer per run directory (core/run_lock.h); held until this returns.
   const FolderLock lock(run_dir, "run directory");
   if (fs::exists(fs::path(run_dir) / "config.toml")) {
