@@ -40,6 +40,27 @@ TEST(LearnerPresets, TunedSetsItsKeys) {
   EXPECT_DOUBLE_EQ(c.lambda, 0.6);
 }
 
+TEST(LearnerPresets, StrongDemosIsStrongPlusTheDemonstrationKeys) {
+  toml::table a;
+  ApplyLearnerPreset(a, "strong");
+  toml::table b;
+  ApplyLearnerPreset(b, "strong-demos");
+  LearnerConfig strong = Read(a);
+  const LearnerConfig demos = Read(b);
+  EXPECT_EQ(demos.demonstrations, "greedy");
+  EXPECT_EQ(demos.demo_episodes, 200);
+  EXPECT_DOUBLE_EQ(demos.demo_fraction, 0.25);
+  EXPECT_EQ(demos.margin_decay_steps, 0);  // a constant margin
+  EXPECT_EQ(demos.pretrain_steps, 2000);
+  // Every other key is strong's.
+  strong.demonstrations = demos.demonstrations;
+  strong.demo_episodes = demos.demo_episodes;
+  strong.demo_fraction = demos.demo_fraction;
+  strong.margin_decay_steps = demos.margin_decay_steps;
+  strong.pretrain_steps = demos.pretrain_steps;
+  EXPECT_EQ(config::ToToml(strong), config::ToToml(demos));
+}
+
 TEST(LearnerPresets, TheConfigsOwnKeysWin) {
   toml::table t = config::ParseToml("[learner]\ntau = 0.25\nalgo = \"qmix\"\n", "test");
   ApplyLearnerPreset(t, "tuned");

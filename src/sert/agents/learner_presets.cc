@@ -8,7 +8,36 @@
 
 namespace sert::agents {
 
+namespace {
+
+constexpr std::string_view kStrongKeys = R"(
+observation = "window"
+shared_network = true
+n_step = 5
+lambda_value = "per_uav"
+epsilon_start = 0.3
+epsilon_steps = 20000
+epsilon_end = 0.02
+target_update_interval = 1
+tau = 0.005
+double_q = true
+safe_moves = true
+)";
+
+// strong plus greedy demonstrations under a constant large margin (DQfD; docs/results/
+// learning-strong "A constant margin").
+constexpr std::string_view kDemoKeys = R"(
+demonstrations = "greedy"
+demo_episodes = 200
+demo_fraction = 0.25
+margin_decay_steps = 0
+pretrain_steps = 2000
+)";
+
+}  // namespace
+
 const std::vector<LearnerPreset>& LearnerPresets() {
+  static const std::string strong_demos = std::string(kStrongKeys) + std::string(kDemoKeys);
   static const std::vector<LearnerPreset> kPresets = {
       {"paper", "paper Table 1 / DESIGN.md 4 exactly (the defaults)", ""},
       {"tuned",
@@ -25,19 +54,11 @@ double_q = true
       {"strong",
        "tuned, plus a fixed-size window observation, one network shared by the UAVs, 5-step "
        "returns and safe moves (the default)",
-       R"(
-observation = "window"
-shared_network = true
-n_step = 5
-lambda_value = "per_uav"
-epsilon_start = 0.3
-epsilon_steps = 20000
-epsilon_end = 0.02
-target_update_interval = 1
-tau = 0.005
-double_q = true
-safe_moves = true
-)"},
+       kStrongKeys},
+      {"strong-demos",
+       "strong, plus 200 greedy-planner demonstration episodes in the replay with a constant "
+       "large-margin loss and 2000 pre-training steps (DQfD)",
+       strong_demos},
   };
   return kPresets;
 }

@@ -7,6 +7,9 @@
 //          (τ = 0.005) every training step and double-DQN targets
 //   strong tuned plus the issue-13 learner: a fixed-size window observation, one network
 //          shared by the UAVs, 5-step returns and safe moves (README "Learning")
+//   strong-demos  strong plus 200 greedy demonstration episodes kept in the replay, a
+//          constant large-margin loss on their actions and 2000 pre-training steps (DQfD,
+//          docs/results/learning-strong)
 // `sert train` and `sert experiment run` apply kDefaultLearnerPreset when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
 #pragma once
@@ -27,7 +30,7 @@ struct LearnerPreset {
 
 const std::vector<LearnerPreset>& LearnerPresets();
 
-// "paper, tuned, strong": the names, for help texts and messages.
+// "paper, tuned, strong, strong-demos": the names, for help texts and messages.
 std::string LearnerPresetNames();
 
 // The preset called `name`; InputError listing the known names otherwise.
