@@ -318,7 +318,8 @@ TEST(Runner, ReuseTrainingCopiesAnotherExperimentsTrainingsWithUnchangedResults)
   EXPECT_EQ(ReadFile(run_e / "train" / "model.safetensors"),
             ReadFile(fs::path(dir_a) / "runs" / "obstacles2__sert-dqn__s0" / "train" /
                      "model.safetensors"));
-  for (const char* f : {"results.csv", "summary.json"}) EXPECT_EQ(Read(dir_e, f), Read(dir_b, f)) << f;
+  for (const char* f : {"results.csv", "summary.json"})
+    EXPECT_EQ(Read(dir_e, f), Read(dir_b, f)) << f;
 
   // A folder that is not an experiment's, or the output folder itself, is an input error.
   RunOptions bad = Quiet();

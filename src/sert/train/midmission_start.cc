@@ -37,8 +37,8 @@ const std::vector<int>& MidMissionStart::Draw(const TrainConfig& cfg, const worl
     }
   }
   const int remaining = static_cast<int>(open.size());
-  const int most = std::min(remaining - 1, static_cast<int>(std::floor(
-                                               cfg.midmission_max_fraction * remaining)));
+  const int most = std::min(remaining - 1,
+                            static_cast<int>(std::floor(cfg.midmission_max_fraction * remaining)));
   if (most < 1) return out;
   const int target = 1 + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(most)));
 
@@ -70,9 +70,8 @@ const std::vector<int>& MidMissionStart::Draw(const TrainConfig& cfg, const worl
       if (covered[static_cast<size_t>(k)] == 0) fresh[static_cast<size_t>(n_fresh++)] = k;
     }
     if (n_any == 0) continue;  // a single-cell region: this walker stays
-    const int next = n_fresh > 0
-                         ? fresh[rng.UniformInt(static_cast<uint32_t>(n_fresh))]
-                         : any[rng.UniformInt(static_cast<uint32_t>(n_any))];
+    const int next = n_fresh > 0 ? fresh[rng.UniformInt(static_cast<uint32_t>(n_fresh))]
+                                 : any[rng.UniformInt(static_cast<uint32_t>(n_any))];
     p = truth.At(next);
     mark(next);
   }
