@@ -15,7 +15,7 @@ uint64_t DemoRunSeed(uint64_t seed, size_t planner) {
 }  // namespace
 
 void CheckDemonstrations(const agents::LearnerConfig& cfg,
-                         std::shared_ptr<const world::World> world, uint64_t seed) {
+                         const std::shared_ptr<const world::World>& world, uint64_t seed) {
   const auto planners = agents::DemonstrationPlanners(cfg);
   for (size_t p = 0; p < planners.size(); ++p) {
     if (planners[p] != "optimal" && planners[p] != "optimal-online") continue;
@@ -32,8 +32,8 @@ void CheckDemonstrations(const agents::LearnerConfig& cfg,
 }
 
 DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
-                                        std::shared_ptr<const world::World> world, uint64_t seed,
-                                        replay::TransitionStore& store) {
+                                        const std::shared_ptr<const world::World>& world,
+                                        uint64_t seed, replay::TransitionStore& store) {
   DemonstrationStats stats;
   const auto planners = agents::DemonstrationPlanners(cfg);
   if (planners.empty()) return stats;

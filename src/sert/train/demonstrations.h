@@ -25,13 +25,13 @@ struct DemonstrationStats {
 // Writes learner.demo_episodes episodes of every demonstrating planner into `store` (which
 // must be empty) and pins them. Does nothing when learner.demonstrations is "none".
 DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
-                                        std::shared_ptr<const world::World> world, uint64_t seed,
-                                        replay::TransitionStore& store);
+                                        const std::shared_ptr<const world::World>& world,
+                                        uint64_t seed, replay::TransitionStore& store);
 
 // Refuses, before a run writes anything, demonstrations its planners cannot give on `world`:
 // the exact planners (optimal, optimal-online) start the first demonstration episode, and an
 // instance past the exact search's limits is an InputError naming learner.demonstrations.
 void CheckDemonstrations(const agents::LearnerConfig& cfg,
-                         std::shared_ptr<const world::World> world, uint64_t seed);
+                         const std::shared_ptr<const world::World>& world, uint64_t seed);
 
 }  // namespace sert::train
