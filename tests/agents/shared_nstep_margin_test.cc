@@ -192,6 +192,61 @@ TEST(SharedNStep, MarginLossOnDemonstrationsDuringPretraining) {
   EXPECT_THROW(learner->PretrainStep(plain.store), InputError);
 }
 
+TEST(SharedNStep, MarginLossOnTheLearnersOwnTransitionsThePlannerFlew) {
+  // learner.expert_mix flags ring transitions as flown by the planner (MarkExpert): the
+  // margin applies to them as to demonstrations; unflagged ones get none.
+  for (const bool marked : {true, false}) {
+    auto world = testing::MakeTestWorld(3, 3, 2);
+    world::Env env(world);
+    replay::TransitionStore store(3, 3, 2, 4000, world::ObsKind::kLocal);
+    Rng rng(9);
+    env.Reset(40);
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < 2; ++i) {
+        store.Stage(env, i);
+        if (marked) store.MarkExpert(i);
+        env.Choose(i, testing::RandomLegalMove(env, i, rng));
+      }
+      env.Step();
+      store.Commit(env);
+    }
+    ASSERT_FALSE(env.done());
+    LearnerConfig cfg = SharedConfig();
+    cfg.n_step = 1;
+    cfg.demonstrations = "greedy";  // the planner whose moves the flags label
+    cfg.margin = 0.8;
+    cfg.margin_weight = 1.0;
+    auto learner = MakeLearner(cfg, TinyReplay("shared_uniform"), *world, 3, 1);
+    const auto sizes = SharedSizes(cfg, 3, 3);
+    TempDir dir;
+    const std::string path = dir.Sub("m");
+    learner->SaveState(path);
+    const SafetensorsFile file = ReadSafetensors(path);
+    SharedNet online(file, path, false, sizes);
+    std::vector<double> margins;
+    for (int64_t g = 0; g < store.capacity_groups(); ++g) {
+      if (!store.IsTransitionGroup(g)) continue;
+      for (int u = 0; u < 2; ++u) {
+        const auto q = online.Q(StoredLocal(store, g, u), u);
+        const int expert = store.Action(g, u);
+        const uint8_t legal = store.LegalMask(g, u);
+        float best = q[static_cast<size_t>(expert)];
+        for (int a = 0; a < 4; ++a) {
+          if ((legal >> a & 1) != 0 && a != expert)
+            best = std::max(best, q[static_cast<size_t>(a)] + 0.8f);
+        }
+        margins.push_back(best - q[static_cast<size_t>(expert)]);
+      }
+    }
+    const TrainStats got = learner->TrainStep(store, env);
+    if (marked) {
+      EXPECT_TRUE(MatchesOne(got.margin_loss, margins)) << got.margin_loss;
+    } else {
+      EXPECT_EQ(got.margin_loss, 0.0);
+    }
+  }
+}
+
 TEST(SharedNStep, SharedLearnerIsThreadInvariantAndRoundTripsItsState) {
   auto run = [](int threads, const std::string& save_at) {
     testing::Playground pg(4, 4, 3, world::ObsKind::kLocal, 300);

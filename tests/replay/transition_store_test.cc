@@ -438,9 +438,40 @@ void ExpectSameStore(const TransitionStore& a, const TransitionStore& b) {
       EXPECT_EQ(a.Action(g, u), b.Action(g, u));
       EXPECT_EQ(a.Reward(g, u), b.Reward(g, u));
       EXPECT_EQ(a.LegalMask(g, u), b.LegalMask(g, u));
+      EXPECT_EQ(a.Expert(g, u), b.Expert(g, u));
       EXPECT_EQ(StoredLocal(a, g, u), StoredLocal(b, g, u));
     }
   }
+}
+
+TEST(TransitionStoreTest, ExpertMarksFlagOneUavsTransitionAndSurviveACheckpoint) {
+  auto world = MakeTestWorld(5, 5, 2);
+  Env env(world);
+  env.Reset(4);
+  TransitionStore store(5, 5, 2, 2 * 200, world::ObsKind::kLocal);
+  Rng rng(5);
+  // Steps alternate: UAV 0 marked on even steps, UAV 1 on odd ones.
+  std::vector<int64_t> groups;
+  for (int t = 0; t < 8 && !env.done(); ++t) {
+    for (int i = 0; i < 2; ++i) {
+      store.Stage(env, i);
+      if (i == t % 2) store.MarkExpert(i);
+      env.Choose(i, RandomLegalMove(env, i, rng));
+    }
+    env.Step();
+    store.Commit(env);
+    groups.push_back(store.newest_group());
+  }
+  ASSERT_GE(groups.size(), 4u);
+  for (size_t t = 0; t < groups.size(); ++t) {
+    EXPECT_EQ(store.Expert(groups[t], 0), t % 2 == 0) << t;
+    EXPECT_EQ(store.Expert(groups[t], 1), t % 2 == 1) << t;
+  }
+  std::vector<uint8_t> saved;
+  store.Save(saved);
+  TransitionStore loaded(5, 5, 2, 2 * 200, world::ObsKind::kLocal);
+  loaded.Load(saved.data(), saved.size(), "ckpt/replay.bin");
+  ExpectSameStore(store, loaded);
 }
 
 TEST(TransitionStoreTest, SaveLoadRoundTripIsExact) {

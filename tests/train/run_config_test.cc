@@ -82,6 +82,11 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
   EXPECT_TRUE(
       has(ReadError("algo = \"qmix\"\ndemonstrations = \"greedy\""), "learner.demonstrations"));
   EXPECT_TRUE(has(ReadError("pretrain_steps = 5"), "learner.pretrain_steps"));
+  EXPECT_EQ(ReadError("demonstrations = \"optimal-online\"\nexpert_mix = 0.5"), "");
+  EXPECT_TRUE(has(ReadError("expert_mix = 0.5"), "learner.expert_mix = 0.5 needs one"));
+  EXPECT_TRUE(has(ReadError("demonstrations = \"greedy+boustrophedon\"\nexpert_mix = 0.5"),
+                  "not \"greedy+boustrophedon\""));
+  EXPECT_NE(ReadError("demonstrations = \"greedy\"\nexpert_mix = 1.5"), "");
   EXPECT_TRUE(has(ReadError("", "sampler = \"shared_uniform\"\nsimilarity_td = \"stored\""),
                   "replay.similarity_td"));
   EXPECT_TRUE(has(ReadError("algo = \"madqn\"", "sampler = \"prioritized\""), "replay.sampler"));

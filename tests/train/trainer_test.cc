@@ -11,6 +11,8 @@
 #include "sert/agents/learner.h"
 #include "sert/core/config.h"
 #include "sert/core/error.h"
+#include "sert/planners/planner.h"
+#include "sert/planners/rollout.h"
 #include "sert/core/safetensors.h"
 #include "sert/world/world.h"
 #include "train_test_util.h"
@@ -197,6 +199,30 @@ TEST(TrainerTest, DemonstrationsFromAnExactPlannerPastItsLimitsFailBeforeAnythin
   EXPECT_FALSE(fs::exists(run));
 }
 
+TEST(TrainerTest, WithTheWholeMixThePlannerFliesEveryTrainingEpisode) {
+  // expert_mix = 1: each training episode is the planner's own episode on that seed, and the
+  // learner's greedy choice never flies.
+  TempDir tmp;
+  RunConfig cfg = TinyRun();
+  cfg.learner.demonstrations = "greedy";
+  cfg.learner.demo_episodes = 1;
+  cfg.learner.expert_mix = 1;
+  const std::string run = tmp.Sub("run");
+  ASSERT_TRUE(Train(cfg, "", run, Quiet()).finished);
+  const auto lines = Lines(Slurp(fs::path(run) / "learning_curve.csv"));
+  ASSERT_EQ(lines.size(), static_cast<size_t>(cfg.train.episodes) + 1);
+  auto world = world::World::Make(cfg.scenario);
+  world::Env env(world);
+  auto greedy = planners::MakePlanner("greedy", *world);
+  for (int k = 0; k < cfg.train.episodes; ++k) {
+    const world::EpisodeMetrics m = planners::RunEpisode(
+        env, *greedy, planners::EpisodeSeed(static_cast<uint64_t>(cfg.train.seed), k));
+    const auto fields = Split(lines[static_cast<size_t>(k) + 1], ',');
+    EXPECT_EQ(fields[1], std::to_string(m.steps)) << "episode " << k;
+    EXPECT_EQ(fields[4], std::to_string(m.overlap_cells)) << "episode " << k;
+  }
+}
+
 TEST(TrainerTest, ResumeWithoutARunIsAnInputError) {
   TempDir tmp;
   // Not a run directory at all.
@@ -287,6 +313,17 @@ INSTANTIATE_TEST_SUITE_P(Algos, ResumeTest, ::testing::Values("sert-dqn", "madqn
 TEST_P(ResumeTest, ResumedRunEqualsAnUninterruptedOne) {
   RunConfig cfg = TinyRun(GetParam());
   // 6 episodes, checkpoints every 2: stop after 3 (the 3rd episode is lost and redone).
+  ExpectResumeIsExact(cfg, {3});
+}
+
+TEST(ResumeTest, ExpertMixedTrainingIsExactOnResume) {
+  // learner.expert_mix: the greedy planner flies half the UAV-steps (its own random back-offs
+  // and the mixture draws come from each episode's seed).
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.learner.demonstrations = "greedy";
+  cfg.learner.demo_episodes = 2;
+  cfg.learner.expert_mix = 0.5;
+  cfg.learner.expert_mix_steps = 60;
   ExpectResumeIsExact(cfg, {3});
 }
 

@@ -30,6 +30,13 @@ double MarginWeightAt(const LearnerConfig& cfg, long long train_steps) {
          (1.0 - static_cast<double>(train_steps) / static_cast<double>(cfg.margin_decay_steps));
 }
 
+double ExpertMixAt(const LearnerConfig& cfg, long long env_steps) {
+  if (cfg.expert_mix_steps <= 0) return cfg.expert_mix;
+  if (env_steps >= cfg.expert_mix_steps) return 0.0;
+  return cfg.expert_mix *
+         (1.0 - static_cast<double>(env_steps) / static_cast<double>(cfg.expert_mix_steps));
+}
+
 std::vector<std::string> DemonstrationPlanners(const LearnerConfig& cfg) {
   if (cfg.demonstrations == "none") return {};
   if (cfg.demonstrations == "greedy+boustrophedon") return {"greedy", "boustrophedon"};

@@ -32,6 +32,11 @@
 //                           large-margin loss (margin 0.8, margin_weight decaying linearly to 0
 //                           over margin_decay_steps; 0 = constant) and pretrain_steps updates
 //                           on the demonstrations before the first environment step
+//   expert_mix = 0          share of training UAV-steps flown by the (single) demonstrating
+//                           planner instead of the learner, each flagged in the replay and
+//                           given the large-margin loss like a demonstration: labels on the
+//                           states the learner reaches (DAgger, Ross et al. 2011); decays
+//                           linearly to 0 over expert_mix_steps env steps (0 = constant)
 //   safe_moves = false      actions (and the bootstrap max) only over the moves the UAV does
 //                           not know to be blocked (world::SafeMoves): no deadlock of two UAVs
 //                           that pick the same cell step after step
@@ -91,6 +96,8 @@ struct LearnerConfig {
   double margin_weight = 1.0;
   int64_t margin_decay_steps = 0;
   int pretrain_steps = 0;
+  double expert_mix = 0;
+  int64_t expert_mix_steps = 0;
   bool safe_moves = false;
 
   template <class V>
@@ -159,6 +166,13 @@ struct LearnerConfig {
             Range{0, 1e12});
     v.Field("pretrain_steps", pretrain_steps,
             "updates on the demonstrations before the first environment step", Range{0, 1e7});
+    v.Field("expert_mix", expert_mix,
+            "share of the training UAV-steps flown by the demonstrating planner's move, kept "
+            "with the large-margin loss (DAgger-style labels on the learner's own states)",
+            Range{0, 1});
+    v.Field("expert_mix_steps", expert_mix_steps,
+            "environment steps over which expert_mix decays linearly to 0 (0: constant)",
+            Range{0, 1e12});
     v.Field("safe_moves", safe_moves,
             "act and bootstrap only over moves the UAV does not know to be blocked (a known "
             "obstacle, an earlier UAV's target, a swap), as the planners do");
@@ -183,6 +197,8 @@ double EpsilonAt(const LearnerConfig& cfg, long long env_steps);
 double LambdaAt(const LearnerConfig& cfg, long long train_steps);
 // Weight of the large-margin loss after `train_steps` training steps.
 double MarginWeightAt(const LearnerConfig& cfg, long long train_steps);
+// Share of UAV-steps the demonstrating planner flies after `env_steps` environment steps.
+double ExpertMixAt(const LearnerConfig& cfg, long long env_steps);
 // The planners whose episodes are the demonstrations ("greedy+boustrophedon" -> both).
 std::vector<std::string> DemonstrationPlanners(const LearnerConfig& cfg);
 

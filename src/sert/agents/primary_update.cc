@@ -53,7 +53,8 @@ void UpdatePrimary(PrimaryNetworks& nets, int k, NetBatch& b, const replay::Tran
                             : fmt::format("primary network of UAV {}", k),
               step);
   nn::ScatterActions(b.grad, b.actions, b.dq);
-  // DQfD's large-margin loss on the demonstrated samples.
+  // DQfD's large-margin loss on the demonstrated samples, and on the learner's own
+  // transitions that the demonstrating planner flew (learner.expert_mix).
   b.margin_loss = 0;
   if (t.margin_weight > 0) {
     const float scale = t.margin_weight / static_cast<float>(batch);
@@ -61,7 +62,7 @@ void UpdatePrimary(PrimaryNetworks& nets, int k, NetBatch& b, const replay::Tran
     int demos = 0;
     for (int c = 0; c < batch; ++c) {
       const Sample& s = b.samples[static_cast<size_t>(c)];
-      if (!s.demo) continue;
+      if (!s.demo && !store.Expert(s.id.group, s.id.uav)) continue;
       const int expert = b.actions[static_cast<size_t>(c)];
       const uint8_t legal = nets.Mask(store, s.id.group, s.id.uav);
       int best = -1;

@@ -250,6 +250,11 @@ void TransitionStore::Commit(const Env& env) {
   if (env.done()) WriteFinalGroup(env);
 }
 
+void TransitionStore::MarkExpert(int uav) {
+  SERT_CHECK(uav >= 0 && uav < uavs_ && staged_[static_cast<size_t>(uav)] != 0);
+  staging_[static_cast<size_t>(uav * record_bytes_ + FlagsOffset(cells_, uavs_))] |= kExpert;
+}
+
 void TransitionStore::WriteFinalGroup(const Env& env) {
   const Slot slot = Slot::Of(cells_, uavs_);
   for (int i = 0; i < uavs_; ++i) {
@@ -442,6 +447,10 @@ bool TransitionStore::Alive(int64_t group, int uav) const {
 
 int TransitionStore::Action(int64_t group, int uav) const {
   return Record(group, uav)[ActionOffset(cells_, uavs_)] & 0x0f;
+}
+
+bool TransitionStore::Expert(int64_t group, int uav) const {
+  return (Record(group, uav)[FlagsOffset(cells_, uavs_)] & kExpert) != 0;
 }
 
 uint8_t TransitionStore::LegalMask(int64_t group, int uav) const {

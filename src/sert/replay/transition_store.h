@@ -42,6 +42,7 @@ enum SnapshotFlags : uint8_t {
   kFinal = 16,     // a next-only group after an episode's last step: never a transition
   kFailed = 32,    // the UAV failed during this step: its own transition has no bootstrap
   kDemo = 64,      // a demonstration (the pinned prefix)
+  kExpert = 128,   // the UAV flew the demonstrating planner's move (learner.expert_mix)
 };
 
 // An n-step return (NStep): ret = Σ_{k<m} γ^k r_{t+k} over the m ≤ n steps taken, the state
@@ -74,6 +75,9 @@ class TransitionStore {
   // After env.Step(): commits the staged group with each UAV's action and reward, and the
   // episode flags. If the episode ended, also writes the final next-only group from `env`.
   void Commit(const Env& env);
+  // Marks UAV `uav`'s staged transition as flown by the demonstrating planner (DAgger-style
+  // labels, learner.expert_mix): between its Stage and the Commit.
+  void MarkExpert(int uav);
 
   // ---- reading (samplers, learners) ----
   int uavs() const { return uavs_; }
@@ -118,6 +122,7 @@ class TransitionStore {
   NStepReturn NStepJoint(int64_t group, int n, float gamma) const;
   bool Alive(int64_t group, int uav) const;
   int Action(int64_t group, int uav) const;
+  bool Expert(int64_t group, int uav) const;  // MarkExpert'ed: its action is the planner's
   float Reward(int64_t group, int uav) const;
   float JointReward(int64_t group) const;  // sum over alive UAVs
   bool Terminal(int64_t group) const;      // no bootstrap

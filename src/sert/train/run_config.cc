@@ -24,6 +24,13 @@ void RunConfig::Validate(const std::string& source) const {
     fail(fmt::format("learner.pretrain_steps = {} needs learner.demonstrations (it is \"none\")",
                      l.pretrain_steps));
   }
+  if (l.expert_mix > 0 && agents::DemonstrationPlanners(l).size() != 1) {
+    fail(fmt::format(
+        "learner.expert_mix = {} needs one demonstrating planner to fly the mixed steps: "
+        "learner.demonstrations must be greedy, boustrophedon, optimal or optimal-online, not "
+        "\"{}\"",
+        l.expert_mix, l.demonstrations));
+  }
   if (r.similarity_td == "stored" && r.sampler != "similarity") {
     fail(
         fmt::format("replay.similarity_td = \"stored\" needs replay.sampler = \"similarity\" "

@@ -20,6 +20,7 @@
 #include "sert/core/run_lock.h"
 #include "sert/core/safetensors.h"
 #include "sert/core/text.h"
+#include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
 #include "sert/replay/transition_store.h"
 #include "sert/train/checkpoint_check.h"
@@ -103,7 +104,13 @@ class Loop {
                                      static_cast<uint64_t>(cfg_.train.seed), cfg_.train.threads)),
         store_(world_->rows(), world_->cols(), world_->num_uavs(), cfg_.replay.capacity,
                learner_->obs_kind(), learner_->obs_frame()),
-        act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {}
+        act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {
+    // learner.expert_mix: the demonstrating planner flies that share of the UAV-steps.
+    if (cfg_.learner.expert_mix > 0) {
+      teacher_ =
+          planners::MakePlanner(agents::DemonstrationPlanners(cfg_.learner).front(), *world_);
+    }
+  }
 
   void StartFresh() {
     WriteFileAtomic(fs::path(run_dir_) / "config.toml", config::ToToml(cfg_));
@@ -169,16 +176,28 @@ class Loop {
         double loss_sum = 0, int_loss_sum = 0;
         int loss_n = 0;
         double epsilon = agents::EpsilonAt(lc, loop_.env_steps);
+        // The planner's share of the moves draws from the episode's own stream (nothing to
+        // checkpoint: episodes start at checkpoints).
+        Rng mix_rng(DeriveSeed(episode_seed, 0xE7));
+        if (teacher_) teacher_->BeginEpisode(env_, planners::PolicySeed(episode_seed));
         while (!env_.done()) {
           // ---- act: UAVs decide in index order, seeing earlier targets ----
           epsilon = agents::EpsilonAt(lc, loop_.env_steps);
+          const double mix = teacher_ ? agents::ExpertMixAt(lc, loop_.env_steps) : 0.0;
           for (int i = 0; i < env_.num_uavs(); ++i) {
             if (!env_.alive(i)) continue;
             store_.Stage(env_, i);
-            env_.Choose(i, learner_->Act(env_, i, epsilon, act_rng_));
+            world::Move move{};
+            if (mix > 0 && mix_rng.Uniform() < mix && TeacherMove(i, move)) {
+              store_.MarkExpert(i);
+            } else {
+              move = learner_->Act(env_, i, epsilon, act_rng_);
+            }
+            env_.Choose(i, move);
           }
           // ---- step and store ----
           env_.Step();
+          if (teacher_) teacher_->EndStep(env_);
           store_.Commit(env_);
           ++loop_.env_steps;
           // ---- sample, update, sync targets (inside TrainStep) ----
@@ -242,6 +261,18 @@ class Loop {
   }
 
  private:
+  // The demonstrating planner's move for UAV `i`; false when it has none to give (the exact
+  // planners refuse a state with no covering plan left within the endurance), and the learner
+  // flies that step.
+  bool TeacherMove(int i, world::Move& move) {
+    try {
+      move = teacher_->Act(env_, i);
+    } catch (const InputError&) {
+      return false;
+    }
+    return (env_.LegalMask(i) >> static_cast<int>(move) & 1) != 0;
+  }
+
   double SuccessRate() const {
     if (loop_.recent_success.empty()) return 0;
     int s = 0;
@@ -314,6 +345,7 @@ class Loop {
   std::unique_ptr<agents::Learner> learner_;
   replay::TransitionStore store_;
   Rng act_rng_;
+  std::unique_ptr<world::Policy> teacher_;  // learner.expert_mix > 0: the demonstrating planner
   MidMissionStart midmission_;
   LoopState loop_;
   int checkpoint_episode_ = 0;  // episodes in the checkpoint on disk (0: none yet)
