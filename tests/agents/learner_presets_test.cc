@@ -61,6 +61,26 @@ TEST(LearnerPresets, StrongDemosIsStrongPlusTheDemonstrationKeys) {
   EXPECT_EQ(config::ToToml(strong), config::ToToml(demos));
 }
 
+TEST(LearnerPresets, StrongExactIsStrongPlusExactPlannerDemonstrations) {
+  toml::table a;
+  ApplyLearnerPreset(a, "strong");
+  toml::table b;
+  ApplyLearnerPreset(b, "strong-exact");
+  LearnerConfig strong = Read(a);
+  const LearnerConfig exact = Read(b);
+  EXPECT_EQ(exact.demonstrations, "optimal-online");
+  EXPECT_EQ(exact.demo_episodes, 1000);
+  EXPECT_DOUBLE_EQ(exact.demo_fraction, 0.5);
+  EXPECT_EQ(exact.margin_decay_steps, 0);
+  EXPECT_EQ(exact.pretrain_steps, 5000);
+  strong.demonstrations = exact.demonstrations;
+  strong.demo_episodes = exact.demo_episodes;
+  strong.demo_fraction = exact.demo_fraction;
+  strong.margin_decay_steps = exact.margin_decay_steps;
+  strong.pretrain_steps = exact.pretrain_steps;
+  EXPECT_EQ(config::ToToml(strong), config::ToToml(exact));
+}
+
 TEST(LearnerPresets, TheConfigsOwnKeysWin) {
   toml::table t = config::ParseToml("[learner]\ntau = 0.25\nalgo = \"qmix\"\n", "test");
   ApplyLearnerPreset(t, "tuned");

@@ -166,13 +166,15 @@ struct LearnerConfig {
             Range{0, 1e12});
     v.Field("pretrain_steps", pretrain_steps,
             "updates on the demonstrations before the first environment step", Range{0, 1e7});
-    v.Field("expert_mix", expert_mix,
-            "share of the training UAV-steps flown by the demonstrating planner's move, kept "
-            "with the large-margin loss (DAgger-style labels on the learner's own states)",
-            Range{0, 1});
-    v.Field("expert_mix_steps", expert_mix_steps,
-            "environment steps over which expert_mix decays linearly to 0 (0: constant)",
-            Range{0, 1e12});
+    // Optional: listed in a run's config.toml only when set, so that runs published before
+    // these keys keep their config hash.
+    v.Optional("expert_mix", expert_mix, 0.0,
+               "share of the training UAV-steps flown by the demonstrating planner's move, kept "
+               "with the large-margin loss (DAgger-style labels on the learner's own states)",
+               Range{0, 1});
+    v.Optional("expert_mix_steps", expert_mix_steps, int64_t{0},
+               "environment steps over which expert_mix decays linearly to 0 (0: constant)",
+               Range{0, 1e12});
     v.Field("safe_moves", safe_moves,
             "act and bootstrap only over moves the UAV does not know to be blocked (a known "
             "obstacle, an earlier UAV's target, a swap), as the planners do");

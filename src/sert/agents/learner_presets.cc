@@ -34,10 +34,22 @@ margin_decay_steps = 0
 pretrain_steps = 2000
 )";
 
+// strong plus many demonstrations of the exact planner on the fleet's map, half of each
+// batch, under a constant margin (docs/results/learning-strong "Demonstrations of the exact
+// planner"): small grids only (the exact search's limits, exact_search.h).
+constexpr std::string_view kExactDemoKeys = R"(
+demonstrations = "optimal-online"
+demo_episodes = 1000
+demo_fraction = 0.5
+margin_decay_steps = 0
+pretrain_steps = 5000
+)";
+
 }  // namespace
 
 const std::vector<LearnerPreset>& LearnerPresets() {
   static const std::string strong_demos = std::string(kStrongKeys) + std::string(kDemoKeys);
+  static const std::string strong_exact = std::string(kStrongKeys) + std::string(kExactDemoKeys);
   static const std::vector<LearnerPreset> kPresets = {
       {"paper", "paper Table 1 / DESIGN.md 4 exactly (the defaults)", ""},
       {"tuned",
@@ -59,6 +71,11 @@ double_q = true
        "strong, plus 200 greedy-planner demonstration episodes in the replay with a constant "
        "large-margin loss and 2000 pre-training steps (DQfD)",
        strong_demos},
+      {"strong-exact",
+       "strong, plus 1000 demonstration episodes of the exact planner on the fleet's map "
+       "(optimal-online; grids of at most 36 free cells), half of each batch, a constant "
+       "large-margin loss and 5000 pre-training steps (the best on paper-small)",
+       strong_exact},
   };
   return kPresets;
 }

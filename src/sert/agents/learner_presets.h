@@ -10,6 +10,10 @@
 //   strong-demos  strong plus 200 greedy demonstration episodes kept in the replay, a
 //          constant large-margin loss on their actions and 2000 pre-training steps (DQfD,
 //          docs/results/learning-strong)
+//   strong-exact  strong plus 1000 demonstration episodes of the exact planner on the
+//          fleet's map (optimal-online), half of each batch, a constant margin and 5000
+//          pre-training steps: the best learner on paper-small, for grids within the exact
+//          search's limits (36 free cells; a larger grid is refused before the run starts)
 // `sert train` and `sert experiment run` apply kDefaultLearnerPreset when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
 #pragma once
@@ -30,7 +34,7 @@ struct LearnerPreset {
 
 const std::vector<LearnerPreset>& LearnerPresets();
 
-// "paper, tuned, strong, strong-demos": the names, for help texts and messages.
+// "paper, tuned, strong, strong-demos, strong-exact": the names, for help texts and messages.
 std::string LearnerPresetNames();
 
 // The preset called `name`; InputError listing the known names otherwise.
