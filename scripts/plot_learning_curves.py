@@ -6,6 +6,7 @@ Writes FILE.png and FILE.svg: the success rate and the coverage time over a movi
 of episodes, and the mean primary TD loss per episode, one line per run.
 """
 import argparse
+import math
 import csv
 import os
 import sys
@@ -29,13 +30,15 @@ def read_curve(run_dir):
 
 
 def moving(values, window):
-    out, total, queue = [], 0.0, []
+    """Mean over the last `window` values, skipping NaN (an episode without a training step
+    has no loss); NaN where the window holds none."""
+    out, queue = [], []
     for v in values:
         queue.append(v)
-        total += v
         if len(queue) > window:
-            total -= queue.pop(0)
-        out.append(total / len(queue))
+            queue.pop(0)
+        finite = [x for x in queue if not math.isnan(x)]
+        out.append(sum(finite) / len(finite) if finite else float("nan"))
     return out
 
 
