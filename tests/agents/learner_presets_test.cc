@@ -69,10 +69,10 @@ TEST(LearnerPresets, StrongExactIsStrongPlusExactPlannerDemonstrations) {
   LearnerConfig strong = Read(a);
   const LearnerConfig exact = Read(b);
   EXPECT_EQ(exact.demonstrations, "optimal-online");
-  EXPECT_EQ(exact.demo_episodes, 1000);
-  EXPECT_DOUBLE_EQ(exact.demo_fraction, 0.5);
+  EXPECT_EQ(exact.demo_episodes, 3000);
+  EXPECT_DOUBLE_EQ(exact.demo_fraction, 0.75);
   EXPECT_EQ(exact.margin_decay_steps, 0);
-  EXPECT_EQ(exact.pretrain_steps, 5000);
+  EXPECT_EQ(exact.pretrain_steps, 10000);
   strong.demonstrations = exact.demonstrations;
   strong.demo_episodes = exact.demo_episodes;
   strong.demo_fraction = exact.demo_fraction;

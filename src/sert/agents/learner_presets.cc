@@ -34,15 +34,15 @@ margin_decay_steps = 0
 pretrain_steps = 2000
 )";
 
-// strong plus many demonstrations of the exact planner on the fleet's map, half of each
-// batch, under a constant margin (docs/results/learning-strong "Demonstrations of the exact
-// planner"): small grids only (the exact search's limits, exact_search.h).
+// strong plus many demonstrations of the exact planner on the fleet's map, three quarters of
+// each batch, under a constant margin (docs/results/learning-strong "Demonstrations of the
+// exact planner"): small grids only (the exact search's limits, exact_search.h).
 constexpr std::string_view kExactDemoKeys = R"(
 demonstrations = "optimal-online"
-demo_episodes = 1000
-demo_fraction = 0.5
+demo_episodes = 3000
+demo_fraction = 0.75
 margin_decay_steps = 0
-pretrain_steps = 5000
+pretrain_steps = 10000
 )";
 
 }  // namespace
@@ -72,9 +72,9 @@ double_q = true
        "large-margin loss and 2000 pre-training steps (DQfD)",
        strong_demos},
       {"strong-exact",
-       "strong, plus 1000 demonstration episodes of the exact planner on the fleet's map "
-       "(optimal-online; grids of at most 36 free cells), half of each batch, a constant "
-       "large-margin loss and 5000 pre-training steps (the best on paper-small)",
+       "strong, plus 3000 demonstration episodes of the exact planner on the fleet's map "
+       "(optimal-online; grids of at most 36 free cells), three quarters of each batch, a "
+       "constant large-margin loss and 10000 pre-training steps (the best on paper-small)",
        strong_exact},
   };
   return kPresets;

@@ -10,10 +10,11 @@
 //   strong-demos  strong plus 200 greedy demonstration episodes kept in the replay, a
 //          constant large-margin loss on their actions and 2000 pre-training steps (DQfD,
 //          docs/results/learning-strong)
-//   strong-exact  strong plus 1000 demonstration episodes of the exact planner on the
-//          fleet's map (optimal-online), half of each batch, a constant margin and 5000
-//          pre-training steps: the best learner on paper-small, for grids within the exact
-//          search's limits (36 free cells; a larger grid is refused before the run starts)
+//   strong-exact  strong plus 3000 demonstration episodes of the exact planner on the
+//          fleet's map (optimal-online), three quarters of each batch, a constant margin and
+//          10000 pre-training steps: the best learner on paper-small (evaluate it with the
+//          loop guard), for grids within the exact search's limits (36 free cells; a larger
+//          grid is refused before the run starts)
 // `sert train` and `sert experiment run` apply kDefaultLearnerPreset when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
 #pragma once
