@@ -255,8 +255,7 @@ TEST_F(SertCli, TheCommittedModelsEvaluate) {
   // flown as its preset says, with the loop guard (its plain policy loops in episode 0 of
   // these: README "Learning").
   const std::string exact = std::string(SERT_SOURCE_DIR) + "/models/paper-small-exact";
-  ASSERT_EQ(Run("eval --run " + exact + " --episodes 20 --seed 7 --loop-guard --out x"), 0)
-      << err_;
+  ASSERT_EQ(Run("eval --run " + exact + " --episodes 20 --seed 7 --loop-guard --out x"), 0) << err_;
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
 }
 
