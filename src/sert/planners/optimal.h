@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "sert/planners/exact_search.h"
+#include "sert/planners/flown_plan.h"
 #include "sert/world/policy.h"
 
 namespace sert::planners {
@@ -34,9 +35,9 @@ class OptimalPolicy : public world::Policy {
   world::Move Act(const world::Env& env, int uav) override;
 
   // The last plan solved: its UAVs (indices), first step and search figures.
-  const ExactPlan& plan() const { return plan_; }
-  const std::vector<int>& plan_uavs() const { return uavs_; }
-  int plan_start() const { return start_; }
+  const ExactPlan& plan() const { return flown_.plan(); }
+  const std::vector<int>& plan_uavs() const { return flown_.uavs(); }
+  int plan_start() const { return flown_.start(); }
 
  private:
   void Solve(const world::Env& env);
@@ -44,11 +45,8 @@ class OptimalPolicy : public world::Policy {
   bool OnPlan(const world::Env& env) const;
 
   ExactSearch search_;
-  ExactPlan plan_;
-  std::vector<int> uavs_;                    // the alive UAVs the plan moves, in index order
-  std::vector<world::Pos> start_positions_;  // their cells when the plan starts
-  int start_ = 0;                            // env step at which the plan starts
-  int checked_step_ = -1;                    // the env step OnPlan last held for
+  FlownPlan flown_;
+  int checked_step_ = -1;  // the env step OnPlan last held for
 };
 
 }  // namespace sert::planners

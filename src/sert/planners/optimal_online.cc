@@ -16,8 +16,7 @@ void OnlineOptimalPolicy::BeginEpisode(const world::Env& env, uint64_t seed) {
   (void)seed;  // nothing is random
   checked_step_ = -1;
   solves_ = 0;
-  uavs_.clear();
-  plan_ = ExactPlan{};
+  flown_.Clear();
   if (!env.done()) {
     Solve(env);
     checked_step_ = env.step();
@@ -31,13 +30,7 @@ int OnlineOptimalPolicy::KnownObstacles(const world::Env& env) const {
 }
 
 void OnlineOptimalPolicy::Solve(const world::Env& env) {
-  uavs_.clear();
-  std::vector<world::Pos> positions;
-  for (int i = 0; i < env.num_uavs(); ++i) {
-    if (!env.alive(i)) continue;
-    uavs_.push_back(i);
-    positions.push_back(env.pos(i));
-  }
+  ExactRequest request = flown_.Begin(env);
   // The UGV's map: what it knows to be blocked, covered, and (optimistically) free.
   belief_ = world::GridMap(env.rows(), env.cols());
   std::vector<int> covered;
@@ -47,38 +40,19 @@ void OnlineOptimalPolicy::Solve(const world::Env& env) {
     if (cdm[k] == kCovered) covered.push_back(k);
   }
   known_obstacles_ = KnownObstacles(env);
-  const auto& cfg = env.world().config();
-  ExactRequest request;
   request.truth = &belief_;
-  request.positions = positions;
   request.covered = covered;
-  request.mask_obstacle_moves = cfg.rules.mask_known_obstacles && cfg.fleet.sense_radius >= 1;
-  request.max_steps = env.world().max_steps() - env.step();
   request.planner = "optimal-online";
-  start_ = env.step();
-  start_positions_ = positions;
-  plan_ = search_.Solve(request);
+  flown_.Solved(search_.Solve(request));
   ++solves_;
 }
 
 bool OnlineOptimalPolicy::OnPlan(const world::Env& env) const {
-  size_t k = 0;
-  for (int i = 0; i < env.num_uavs(); ++i) {
-    if (!env.alive(i)) continue;
-    if (k == uavs_.size() || uavs_[k] != i) return false;
-    ++k;
-  }
-  if (k != uavs_.size()) return false;
+  if (!flown_.SameUavs(env)) return false;
   if (KnownObstacles(env) != known_obstacles_) return false;  // the map changed
-  const int t = env.step() - start_;
-  if (t >= plan_.steps) return false;  // plan done with the episode still on: cells left
-  const auto n = uavs_.size();
-  for (size_t j = 0; j < n; ++j) {
-    const world::Pos want =
-        t == 0 ? start_positions_[j] : plan_.positions[static_cast<size_t>(t - 1) * n + j];
-    if (env.pos(uavs_[j]) != want) return false;
-  }
-  return true;
+  const int t = flown_.Elapsed(env);
+  if (t >= flown_.plan().steps) return false;  // plan done with the episode still on: cells left
+  return flown_.WherePlanned(env, t);
 }
 
 world::Move OnlineOptimalPolicy::Act(const world::Env& env, int uav) {
@@ -86,21 +60,15 @@ world::Move OnlineOptimalPolicy::Act(const world::Env& env, int uav) {
     if (!OnPlan(env)) Solve(env);
     checked_step_ = env.step();
   }
-  const auto it = std::find(uavs_.begin(), uavs_.end(), uav);
-  SERT_CHECK(it != uavs_.end());
-  const auto j = static_cast<size_t>(it - uavs_.begin());
+  flown_.IndexOf(uav);  // checks that the plan moves it
   const uint8_t legal = env.LegalMask(uav);
-  const int t = env.step() - start_;
-  if (t < plan_.steps) {
-    const world::Move move = plan_.moves[static_cast<size_t>(t) * uavs_.size() + j];
+  const int t = flown_.Elapsed(env);
+  if (t < flown_.plan().steps) {
+    const world::Move move = flown_.MoveAt(uav, t);
     if ((legal & (1u << static_cast<int>(move))) != 0) return move;
   }
   // Nothing left on the UGV's map that these UAVs can cover: any legal move.
-  for (const world::Move m : world::kAllMoves) {
-    if ((legal & (1u << static_cast<int>(m))) != 0) return m;
-  }
-  SERT_CHECK(false);
-  return world::Move::kUp;
+  return FirstLegalMove(legal);
 }
 
 }  // namespace sert::planners

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "sert/planners/exact_search.h"
+#include "sert/planners/flown_plan.h"
 #include "sert/world/grid_map.h"
 #include "sert/world/policy.h"
 
@@ -46,13 +47,10 @@ class OnlineOptimalPolicy : public world::Policy {
   int KnownObstacles(const world::Env& env) const;
 
   ExactSearch search_;
-  ExactPlan plan_;
+  FlownPlan flown_;
   world::GridMap belief_;
-  std::vector<int> uavs_;                    // the alive UAVs the plan moves, in index order
-  std::vector<world::Pos> start_positions_;  // their cells when the plan starts
-  int start_ = 0;                            // env step at which the plan starts
-  int known_obstacles_ = 0;                  // obstacles on the map the plan was solved for
-  int checked_step_ = -1;                    // the env step the plan was last checked at
+  int known_obstacles_ = 0;  // obstacles on the map the plan was solved for
+  int checked_step_ = -1;    // the env step the plan was last checked at
   int solves_ = 0;
 };
 
