@@ -40,25 +40,29 @@ TEST(LearnerPresets, TunedSetsItsKeys) {
   EXPECT_DOUBLE_EQ(c.lambda, 0.6);
 }
 
+// Every key of `preset` but the five demonstration keys is strong's.
+void ExpectStrongBesidesTheDemonstrationKeys(LearnerConfig strong, const LearnerConfig& preset) {
+  strong.demonstrations = preset.demonstrations;
+  strong.demo_episodes = preset.demo_episodes;
+  strong.demo_fraction = preset.demo_fraction;
+  strong.margin_decay_steps = preset.margin_decay_steps;
+  strong.pretrain_steps = preset.pretrain_steps;
+  EXPECT_EQ(config::ToToml(strong), config::ToToml(preset));
+}
+
 TEST(LearnerPresets, StrongDemosIsStrongPlusTheDemonstrationKeys) {
   toml::table a;
   ApplyLearnerPreset(a, "strong");
   toml::table b;
   ApplyLearnerPreset(b, "strong-demos");
-  LearnerConfig strong = Read(a);
+  const LearnerConfig strong = Read(a);
   const LearnerConfig demos = Read(b);
   EXPECT_EQ(demos.demonstrations, "greedy");
   EXPECT_EQ(demos.demo_episodes, 200);
   EXPECT_DOUBLE_EQ(demos.demo_fraction, 0.25);
   EXPECT_EQ(demos.margin_decay_steps, 0);  // a constant margin
   EXPECT_EQ(demos.pretrain_steps, 2000);
-  // Every other key is strong's.
-  strong.demonstrations = demos.demonstrations;
-  strong.demo_episodes = demos.demo_episodes;
-  strong.demo_fraction = demos.demo_fraction;
-  strong.margin_decay_steps = demos.margin_decay_steps;
-  strong.pretrain_steps = demos.pretrain_steps;
-  EXPECT_EQ(config::ToToml(strong), config::ToToml(demos));
+  ExpectStrongBesidesTheDemonstrationKeys(strong, demos);
 }
 
 TEST(LearnerPresets, StrongExactIsStrongPlusExactPlannerDemonstrations) {
@@ -66,19 +70,14 @@ TEST(LearnerPresets, StrongExactIsStrongPlusExactPlannerDemonstrations) {
   ApplyLearnerPreset(a, "strong");
   toml::table b;
   ApplyLearnerPreset(b, "strong-exact");
-  LearnerConfig strong = Read(a);
+  const LearnerConfig strong = Read(a);
   const LearnerConfig exact = Read(b);
   EXPECT_EQ(exact.demonstrations, "optimal-online");
   EXPECT_EQ(exact.demo_episodes, 3000);
   EXPECT_DOUBLE_EQ(exact.demo_fraction, 0.75);
   EXPECT_EQ(exact.margin_decay_steps, 0);
   EXPECT_EQ(exact.pretrain_steps, 10000);
-  strong.demonstrations = exact.demonstrations;
-  strong.demo_episodes = exact.demo_episodes;
-  strong.demo_fraction = exact.demo_fraction;
-  strong.margin_decay_steps = exact.margin_decay_steps;
-  strong.pretrain_steps = exact.pretrain_steps;
-  EXPECT_EQ(config::ToToml(strong), config::ToToml(exact));
+  ExpectStrongBesidesTheDemonstrationKeys(strong, exact);
 }
 
 TEST(LearnerPresets, TheConfigsOwnKeysWin) {

@@ -152,6 +152,28 @@ TEST(SharedNStep, PrimaryAndIntermediateLossesAreTwoStepTargetsOfTheSharedNetwor
   EXPECT_GT(two_step, 0) << "no candidate spans two steps";
 }
 
+// DQfD's margin max_a [Q(s, a) + 0.8·(a ≠ a_E)] − Q(s, a_E) of every transition of the two
+// UAVs in groups [0, end), with the stored action as a_E and the stored legal moves: the
+// values a one-sample batch's margin loss can take.
+std::vector<double> MarginsOn(SharedNet& online, const replay::TransitionStore& s, int64_t end) {
+  std::vector<double> margins;
+  for (int64_t g = 0; g < end; ++g) {
+    if (!s.IsTransitionGroup(g)) continue;
+    for (int u = 0; u < 2; ++u) {
+      const auto q = online.Q(StoredLocal(s, g, u), u);
+      const int expert = s.Action(g, u);
+      const uint8_t legal = s.LegalMask(g, u);
+      float best = q[static_cast<size_t>(expert)];
+      for (int a = 0; a < 4; ++a) {
+        if ((legal >> a & 1) != 0 && a != expert)
+          best = std::max(best, q[static_cast<size_t>(a)] + 0.8f);
+      }
+      margins.push_back(best - q[static_cast<size_t>(expert)]);
+    }
+  }
+  return margins;
+}
+
 TEST(SharedNStep, MarginLossOnDemonstrationsDuringPretraining) {
   TwoSteps t(true);
   LearnerConfig cfg = SharedConfig();
@@ -169,21 +191,7 @@ TEST(SharedNStep, MarginLossOnDemonstrationsDuringPretraining) {
     learner->SaveState(path);
     const SafetensorsFile file = ReadSafetensors(path);
     SharedNet online(file, path, false, sizes);
-    std::vector<double> margins;
-    for (int64_t g = 0; g < s.pinned_groups(); ++g) {
-      if (!s.IsTransitionGroup(g)) continue;
-      for (int u = 0; u < 2; ++u) {
-        const auto q = online.Q(StoredLocal(s, g, u), u);
-        const int expert = s.Action(g, u);
-        const uint8_t legal = s.LegalMask(g, u);
-        float best = q[static_cast<size_t>(expert)];
-        for (int a = 0; a < 4; ++a) {
-          if ((legal >> a & 1) != 0 && a != expert)
-            best = std::max(best, q[static_cast<size_t>(a)] + 0.8f);
-        }
-        margins.push_back(best - q[static_cast<size_t>(expert)]);
-      }
-    }
+    const std::vector<double> margins = MarginsOn(online, s, s.pinned_groups());
     const TrainStats got = learner->PretrainStep(s);
     EXPECT_TRUE(MatchesOne(got.margin_loss, margins)) << "step " << k << " " << got.margin_loss;
   }
@@ -223,21 +231,7 @@ TEST(SharedNStep, MarginLossOnTheLearnersOwnTransitionsThePlannerFlew) {
     learner->SaveState(path);
     const SafetensorsFile file = ReadSafetensors(path);
     SharedNet online(file, path, false, sizes);
-    std::vector<double> margins;
-    for (int64_t g = 0; g < store.capacity_groups(); ++g) {
-      if (!store.IsTransitionGroup(g)) continue;
-      for (int u = 0; u < 2; ++u) {
-        const auto q = online.Q(StoredLocal(store, g, u), u);
-        const int expert = store.Action(g, u);
-        const uint8_t legal = store.LegalMask(g, u);
-        float best = q[static_cast<size_t>(expert)];
-        for (int a = 0; a < 4; ++a) {
-          if ((legal >> a & 1) != 0 && a != expert)
-            best = std::max(best, q[static_cast<size_t>(a)] + 0.8f);
-        }
-        margins.push_back(best - q[static_cast<size_t>(expert)]);
-      }
-    }
+    const std::vector<double> margins = MarginsOn(online, store, store.capacity_groups());
     const TrainStats got = learner->TrainStep(store, env);
     if (marked) {
       EXPECT_TRUE(MatchesOne(got.margin_loss, margins)) << got.margin_loss;
