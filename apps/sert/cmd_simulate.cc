@@ -40,7 +40,7 @@ void RunSimulate(const SimulateArgs& args) {
   if (!args.trace_file.empty()) CheckTraceFile(args.trace_file, args.out_dir);
   const LoadedScenario sc = LoadScenario(args.scenario);
   auto policy = planners::MakePlanner(args.planner, *sc.world, {args.plan_file});
-  if (args.planner == "optimal" || args.planner == "optimal-online") {
+  if (planners::UsesExactSearch(args.planner)) {
     // The exact planner's limits depend on the episode (its reachable free cells): the
     // first episode is solved here, so an instance past them is refused before --out exists.
     world::Env probe(sc.world);

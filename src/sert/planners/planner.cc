@@ -17,6 +17,10 @@ const std::vector<std::string>& PlannerNames() {
   return kNames;
 }
 
+bool UsesExactSearch(std::string_view name) {
+  return name == "optimal" || name == "optimal-online";
+}
+
 std::unique_ptr<world::Policy> MakePlanner(std::string_view name, const world::World& world,
                                            const PlannerOptions& options) {
   if (name == "plan") {

@@ -18,7 +18,7 @@ void CheckDemonstrations(const agents::LearnerConfig& cfg,
                          const std::shared_ptr<const world::World>& world, uint64_t seed) {
   const auto planners = agents::DemonstrationPlanners(cfg);
   for (size_t p = 0; p < planners.size(); ++p) {
-    if (planners[p] != "optimal" && planners[p] != "optimal-online") continue;
+    if (!planners::UsesExactSearch(planners[p])) continue;
     world::Env env(world);
     auto policy = planners::MakePlanner(planners[p], *world);
     const uint64_t episode_seed = planners::EpisodeSeed(DemoRunSeed(seed, p), 0);
