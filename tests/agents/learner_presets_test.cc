@@ -73,10 +73,10 @@ TEST(LearnerPresets, StrongExactIsStrongPlusExactPlannerDemonstrations) {
   const LearnerConfig strong = Read(a);
   const LearnerConfig exact = Read(b);
   EXPECT_EQ(exact.demonstrations, "optimal-online");
-  EXPECT_EQ(exact.demo_episodes, 3000);
-  EXPECT_DOUBLE_EQ(exact.demo_fraction, 0.75);
+  EXPECT_EQ(exact.demo_episodes, 6000);
+  EXPECT_DOUBLE_EQ(exact.demo_fraction, 0.9);
   EXPECT_EQ(exact.margin_decay_steps, 0);
-  EXPECT_EQ(exact.pretrain_steps, 10000);
+  EXPECT_EQ(exact.pretrain_steps, 20000);
   ExpectStrongBesidesTheDemonstrationKeys(strong, exact);
 }
 

@@ -252,8 +252,8 @@ TEST_F(SertCli, TheCommittedModelsEvaluate) {
   ASSERT_EQ(Run("eval --run " + large + " --episodes 5 --seed 1 --out l"), 0) << err_;
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
   // models/paper-small-exact: the strong-exact learner (demonstrations of optimal-online),
-  // flown as its preset says, with the loop guard (its plain policy loops in episode 0 of
-  // these: README "Learning").
+  // flown as its preset says, with the loop guard (its plain policy loops in 1 of 200
+  // seed-4242 episodes: models/README.md).
   const std::string exact = std::string(SERT_SOURCE_DIR) + "/models/paper-small-exact";
   ASSERT_EQ(Run("eval --run " + exact + " --episodes 20 --seed 7 --loop-guard --out x"), 0) << err_;
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));

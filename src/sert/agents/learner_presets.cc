@@ -34,15 +34,16 @@ margin_decay_steps = 0
 pretrain_steps = 2000
 )";
 
-// strong plus many demonstrations of the exact planner on the fleet's map, three quarters of
+// strong plus many demonstrations of the exact planner on the fleet's map, nine tenths of
 // each batch, under a constant margin (docs/results/learning-strong "Demonstrations of the
-// exact planner"): small grids only (the exact search's limits, exact_search.h).
+// exact planner"; 3000 episodes at 0.75 were 1.1 s slower, 12000 at 0.9 no faster): small
+// grids only (the exact search's limits, exact_search.h).
 constexpr std::string_view kExactDemoKeys = R"(
 demonstrations = "optimal-online"
-demo_episodes = 3000
-demo_fraction = 0.75
+demo_episodes = 6000
+demo_fraction = 0.9
 margin_decay_steps = 0
-pretrain_steps = 10000
+pretrain_steps = 20000
 )";
 
 }  // namespace
@@ -72,9 +73,10 @@ double_q = true
        "large-margin loss and 2000 pre-training steps (DQfD)",
        strong_demos},
       {"strong-exact",
-       "strong, plus 3000 demonstration episodes of the exact planner on the fleet's map "
-       "(optimal-online; grids of at most 36 free cells), three quarters of each batch, a "
-       "constant large-margin loss and 10000 pre-training steps (the best on paper-small)",
+       "strong, plus 6000 demonstration episodes of the exact planner on the fleet's map "
+       "(optimal-online; grids of at most 36 free cells), nine tenths of each batch, a "
+       "constant large-margin loss and 20000 pre-training steps (the best on paper-small; "
+       "fly it with the loop guard)",
        strong_exact},
   };
   return kPresets;

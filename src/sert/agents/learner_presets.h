@@ -10,9 +10,9 @@
 //   strong-demos  strong plus 200 greedy demonstration episodes kept in the replay, a
 //          constant large-margin loss on their actions and 2000 pre-training steps (DQfD,
 //          docs/results/learning-strong)
-//   strong-exact  strong plus 3000 demonstration episodes of the exact planner on the
-//          fleet's map (optimal-online), three quarters of each batch, a constant margin and
-//          10000 pre-training steps: the best learner on paper-small (evaluate it with the
+//   strong-exact  strong plus 6000 demonstration episodes of the exact planner on the
+//          fleet's map (optimal-online), nine tenths of each batch, a constant margin and
+//          20000 pre-training steps: the best learner on paper-small (evaluate it with the
 //          loop guard), for grids within the exact search's limits (36 free cells; a larger
 //          grid is refused before the run starts)
 // `sert train` and `sert experiment run` apply kDefaultLearnerPreset when none is named;

@@ -41,7 +41,8 @@ class LoopGuard {
     world::Pos target;  // where the last move was to take the UAV
   };
   uint16_t& Visits(int uav, world::Pos p) {
-    return visits_[static_cast<size_t>(uav * cells_ + p.row * cols_ + p.col)];
+    return visits_[static_cast<size_t>(uav) * static_cast<size_t>(cells_) +
+                   static_cast<size_t>(p.row * cols_ + p.col)];
   }
 
   int rows_ = 0;

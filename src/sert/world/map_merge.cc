@@ -47,7 +47,7 @@ void SharedKnowledge::Exchange(const RadioLinks& links, const std::vector<uint8_
   };
   // Everyone knows its own position.
   for (int i = 0; i < n; ++i) {
-    known_pos_[static_cast<size_t>(i * n + i)] =
+    known_pos_[PosIndex(i, i)] =
         alive[static_cast<size_t>(i)] ? pos[static_cast<size_t>(i)] : kNoPos;
   }
   for (int g = 0; g <= n; ++g) {
@@ -82,7 +82,7 @@ void SharedKnowledge::Exchange(const RadioLinks& links, const std::vector<uint8_
     for (int a = 0; a < count; ++a) {
       const int i = members[a];
       for (int j = 0; j < n; ++j) {
-        Pos& known = known_pos_[static_cast<size_t>(i * n + j)];
+        Pos& known = known_pos_[PosIndex(i, j)];
         if (links.group(j) == g) {
           known = pos[static_cast<size_t>(j)];
         } else if (with_ugv && believed(j).Valid()) {
@@ -95,7 +95,7 @@ void SharedKnowledge::Exchange(const RadioLinks& links, const std::vector<uint8_
   for (int j = 0; j < n; ++j) {
     if (alive[static_cast<size_t>(j)] != 0) continue;
     ugv_pos_[static_cast<size_t>(j)] = kNoPos;
-    for (int i = 0; i < n; ++i) known_pos_[static_cast<size_t>(i * n + j)] = kNoPos;
+    for (int i = 0; i < n; ++i) known_pos_[PosIndex(i, j)] = kNoPos;
   }
   prediction.Broadcast(ugv_cdm_.data());
 }
@@ -110,7 +110,7 @@ void SharedKnowledge::HandOver(int uav, const uint8_t* flags) {
 
 void SharedKnowledge::Forget(int uav) {
   ugv_pos_[static_cast<size_t>(uav)] = kNoPos;
-  for (int i = 0; i < uavs_; ++i) known_pos_[static_cast<size_t>(i * uavs_ + uav)] = kNoPos;
+  for (int i = 0; i < uavs_; ++i) known_pos_[PosIndex(i, uav)] = kNoPos;
 }
 
 }  // namespace sert::world

@@ -29,7 +29,7 @@ class SharedKnowledge {
   uint8_t* self_cdm(int uav) { return &self_cdm_[Row(uav)]; }
   const uint8_t* self_cdm(int uav) const { return &self_cdm_[Row(uav)]; }
   const uint8_t* ugv_cdm() const { return ugv_cdm_.data(); }
-  Pos known_pos(int i, int j) const { return known_pos_[static_cast<size_t>(i * uavs_ + j)]; }
+  Pos known_pos(int i, int j) const { return known_pos_[PosIndex(i, j)]; }
   Pos ugv_pos(int j) const { return ugv_pos_[static_cast<size_t>(j)]; }
 
   // One exchange among the groups of `links`, the UAVs at `pos` (alive = 0: gone).
@@ -46,6 +46,10 @@ class SharedKnowledge {
 
  private:
   size_t Row(int uav) const { return static_cast<size_t>(uav) * static_cast<size_t>(cells_); }
+  // Where UAV i's belief of UAV j's position is in known_pos_.
+  size_t PosIndex(int i, int j) const {
+    return static_cast<size_t>(i) * static_cast<size_t>(uavs_) + static_cast<size_t>(j);
+  }
 
   int uavs_ = 0;
   int cells_ = 0;

@@ -42,16 +42,14 @@ class PredictionLayer {
   // After an exchange: the broadcast is the UGV's CDM with every predicted cell covered.
   void Broadcast(const uint8_t* ugv_cdm);
 
-  bool Predicted(int uav, int cell) const {
-    return used_ && pred_[static_cast<size_t>(uav * cells_ + cell)] != 0;
-  }
+  bool Predicted(int uav, int cell) const { return used_ && pred_[Index(uav, cell)] != 0; }
   Pos pos(int uav) const { return pred_pos_[static_cast<size_t>(uav)]; }
   // What the UGV broadcast at the last exchange (`ugv_cdm` while the layer is off).
   const uint8_t* broadcast_cdm(const uint8_t* ugv_cdm) const {
     return used_ ? broadcast_cdm_.data() : ugv_cdm;
   }
   bool FromPrediction(int uav, int cell) const {
-    return used_ && from_pred_[static_cast<size_t>(uav * cells_ + cell)] != 0;
+    return used_ && from_pred_[Index(uav, cell)] != 0;
   }
   // UAV `uav`'s prediction flags per cell (null while the layer is off).
   uint8_t* flags(int uav) {
@@ -62,6 +60,10 @@ class PredictionLayer {
   }
 
  private:
+  size_t Index(int uav, int cell) const {
+    return static_cast<size_t>(uav) * static_cast<size_t>(cells_) + static_cast<size_t>(cell);
+  }
+
   int uavs_ = 0;
   int cells_ = 0;
   bool used_ = false;               // Predict was called in this episode
