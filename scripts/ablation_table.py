@@ -7,9 +7,11 @@ Each LABEL names a row; its DIRs are one evaluation folder per training seed (a 
 of `sert eval`, or eval_metrics.csv as in docs/results), all made with the same --episodes
 and --seed as the greedy planner's folder DIR, so that episode k is the same episode in every
 folder. A folder's run.json (the training run's, copied beside the evaluation) is looked for
-in the folder itself and, for NAME-guard, in NAME.
+in the folder itself, for NAME-guard in NAME, and for P/heldout/NAME in P/NAME.
 
-Per row: the seeds, missions finished, episodes at the endurance bound (truncated), the mean
+Per row: the seeds, missions finished, episodes at the endurance bound (truncated; for
+folders NAME-guard of `sert eval --loop-guard`, also those of NAME, the same policy without
+the guard, where that folder exists), the mean
 coverage time, the overlapped cells, the paired difference to greedy and, with --ref, to the
 reference row (the k-th folder of a row against the k-th of the reference: list the seeds in
 the same order), and the training wall time, per run and per environment step (demonstrations
@@ -37,8 +39,11 @@ def load(folder):
 
 
 def run_json(folder):
-    for d in (folder, folder[:-len('-guard')] if folder.endswith('-guard') else None):
-        if d and os.path.exists(os.path.join(d, 'run.json')):
+    name = folder[:-len('-guard')] if folder.endswith('-guard') else folder
+    up = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(name))),
+                      os.path.basename(name))  # heldout/NAME: the run is ../NAME
+    for d in (folder, name, up):
+        if os.path.exists(os.path.join(d, 'run.json')):
             with open(os.path.join(d, 'run.json')) as f:
                 return json.load(f)
     return None
@@ -93,11 +98,15 @@ def main():
     print('|---|---|---|---|---|---|---|' + ('---|' if ref else '') + '---|---|')
     for label, dirs, evals in rows:
         finished = sum(int(float(e[k]['success'])) for e in evals for k in keys)
-        bound = sum(int(float(e[k]['truncated'])) for e in evals for k in keys)
+        bound = str(sum(int(float(e[k]['truncated'])) for e in evals for k in keys))
+        plain = [d[:-len('-guard')] for d in dirs if d.endswith('-guard')]
+        if len(plain) == len(dirs) and all(os.path.isdir(d) for d in plain):
+            plain_bound = sum(int(float(e[k]['truncated'])) for e in map(load, plain) for k in keys)
+            bound += f' ({plain_bound} without the guard)'
         mean_t = [st.mean(times(e, keys)) for e in evals]
         overlap = [st.mean(float(e[k]['overlap_cells']) for k in keys) for e in evals]
         vs_greedy = [st.mean(a - b for a, b in zip(times(e, keys), gt)) for e in evals]
-        cells = [label, str(len(evals)), f'{finished} / {len(evals) * len(keys)}', str(bound),
+        cells = [label, str(len(evals)), f'{finished} / {len(evals) * len(keys)}', bound,
                  fmt(mean_t), fmt(overlap, 2), fmt(vs_greedy)]
         if ref:
             if label == ref[0]:
