@@ -14,7 +14,7 @@ folders NAME-guard of `sert eval --loop-guard`, also those of NAME, the same pol
 the guard, where that folder exists), the mean
 coverage time, the overlapped cells, the paired difference to greedy and, with --ref, to the
 reference row (the k-th folder of a row against the k-th of the reference: list the seeds in
-the same order), and the training wall time, per run and per environment step (demonstrations
+the same order; a row of one folder, a planner, against each of the reference's), and the training wall time, per run and per environment step (demonstrations
 and pre-training included); each mean over seeds with its 95 % Student-t interval.
 """
 import argparse
@@ -76,7 +76,7 @@ def main():
     keys = sorted(greedy)
     rows = []
     for spec in args.rows:
-        label, sep, dirs = spec.partition('=')
+        label, sep, dirs = spec.rpartition('=')  # a label may hold '='; folders may not
         if not sep or not dirs:
             sys.exit(f'ablation_table.py: row "{spec}": expected LABEL=DIR,DIR,...')
         evals = [load(d) for d in dirs.split(',')]
@@ -114,8 +114,10 @@ def main():
             elif len(ref[2]) < len(evals):
                 sys.exit(f'ablation_table.py: row "{label}" has more seeds than the reference')
             else:
+                # one folder (a planner): against every reference seed; else seed k against k
+                pairs = [(evals[0], r) for r in ref[2]] if len(evals) == 1 else zip(evals, ref[2])
                 cells.append(fmt([st.mean(a - b for a, b in zip(times(e, keys), times(r, keys)))
-                                  for e, r in zip(evals, ref[2])]))
+                                  for e, r in pairs]))
         walls, per_step = [], []
         for d in dirs:
             rj = run_json(d)
