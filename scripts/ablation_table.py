@@ -106,7 +106,9 @@ def main():
         mean_t = [st.mean(times(e, keys)) for e in evals]
         overlap = [st.mean(float(e[k]['overlap_cells']) for k in keys) for e in evals]
         vs_greedy = [st.mean(a - b for a, b in zip(times(e, keys), gt)) for e in evals]
-        cells = [label, str(len(evals)), f'{finished} / {len(evals) * len(keys)}', bound,
+        trained = any(run_json(d) for d in dirs)  # else one folder is a planner's: no seeds
+        seeds = str(len(evals)) if trained or len(evals) > 1 else ''
+        cells = [label, seeds, f'{finished} / {len(evals) * len(keys)}', bound,
                  fmt(mean_t), fmt(overlap, 2), fmt(vs_greedy)]
         if ref:
             if label == ref[0]:
