@@ -91,48 +91,49 @@ def main():
             sys.exit(f'ablation_table.py: --ref "{args.ref}" is not one of the rows')
         ref = found[0]
 
+    def total(evals, column):
+        return sum(int(float(e[k][column])) for e in evals for k in keys)
+
+    def overlap(e):
+        return st.mean(float(e[k]['overlap_cells']) for k in keys)
+
     gt = times(greedy, keys)
+    ref_times = [times(r, keys) for r in ref[2]] if ref else []
     print('| variant | seeds | missions finished | at the endurance bound | coverage time (s) '
           '| overlapped cells | − greedy, paired (s) |' + (' − reference, paired (s) |' if ref else '')
           + ' training wall per run (s) | per env step (ms) |')
     print('|---|---|---|---|---|---|---|' + ('---|' if ref else '') + '---|---|')
     for label, dirs, evals in rows:
-        finished = sum(int(float(e[k]['success'])) for e in evals for k in keys)
-        bound = str(sum(int(float(e[k]['truncated'])) for e in evals for k in keys))
+        row_times = [times(e, keys) for e in evals]
+        runs = [run_json(d) for d in dirs]
+        bound = str(total(evals, 'truncated'))
         plain = [d[:-len('-guard')] for d in dirs if d.endswith('-guard')]
         if len(plain) == len(dirs) and all(os.path.isdir(d) for d in plain):
-            plain_bound = sum(int(float(e[k]['truncated'])) for e in map(load, plain) for k in keys)
-            bound += f' ({plain_bound} without the guard)'
-        mean_t = [st.mean(times(e, keys)) for e in evals]
-        overlap = [st.mean(float(e[k]['overlap_cells']) for k in keys) for e in evals]
-        vs_greedy = [st.mean(a - b for a, b in zip(times(e, keys), gt)) for e in evals]
-        trained = any(run_json(d) for d in dirs)  # else one folder is a planner's: no seeds
-        seeds = str(len(evals)) if trained or len(evals) > 1 else ''
-        cells = [label, seeds, f'{finished} / {len(evals) * len(keys)}', bound,
-                 fmt(mean_t), fmt(overlap, 2), fmt(vs_greedy)]
+            bound += f' ({total([load(d) for d in plain], "truncated")} without the guard)'
+        vs_greedy = [st.mean(a - b for a, b in zip(t, gt)) for t in row_times]
+        # without a run.json, one folder is a planner's: no seeds
+        seeds = str(len(evals)) if any(runs) or len(evals) > 1 else ''
+        cells = [label, seeds, f'{total(evals, "success")} / {len(evals) * len(keys)}', bound,
+                 fmt([st.mean(t) for t in row_times]), fmt([overlap(e) for e in evals], 2),
+                 fmt(vs_greedy)]
         if ref:
             if label == ref[0]:
                 cells.append('0')
-            elif len(ref[2]) < len(evals):
+            elif len(ref_times) < len(evals):
                 sys.exit(f'ablation_table.py: row "{label}" has more seeds than the reference')
             else:
                 # one folder (a planner): against every reference seed; else seed k against k
-                pairs = [(evals[0], r) for r in ref[2]] if len(evals) == 1 else zip(evals, ref[2])
-                cells.append(fmt([st.mean(a - b for a, b in zip(times(e, keys), times(r, keys)))
-                                  for e, r in pairs]))
-        walls, per_step = [], []
-        for d in dirs:
-            rj = run_json(d)
-            if rj and rj.get('env_steps'):
-                walls.append(rj['wall_s'])
-                per_step.append(1000.0 * rj['wall_s'] / rj['env_steps'])
+                pairs = ([(row_times[0], r) for r in ref_times] if len(evals) == 1
+                         else zip(row_times, ref_times))
+                cells.append(fmt([st.mean(a - b for a, b in zip(t, r)) for t, r in pairs]))
+        timed = [rj for rj in runs if rj and rj.get('env_steps')]
+        walls = [rj['wall_s'] for rj in timed]
+        per_step = [1000.0 * rj['wall_s'] / rj['env_steps'] for rj in timed]
         cells += [fmt(walls, 0) if walls else '', fmt(per_step) if per_step else '']
         print('| ' + ' | '.join(cells) + ' |')
-    print(f'| greedy frontier planner | | {sum(int(float(greedy[k]["success"])) for k in keys)} / '
-          f'{len(keys)} | {sum(int(float(greedy[k]["truncated"])) for k in keys)} | '
-          f'{st.mean(gt):.1f} | {st.mean(float(greedy[k]["overlap_cells"]) for k in keys):.2f} | 0 |'
+    print(f'| greedy frontier planner | | {total([greedy], "success")} / {len(keys)} | '
+          f'{total([greedy], "truncated")} | {st.mean(gt):.1f} | {overlap(greedy):.2f} | 0 |'
           + (' |' if ref else '') + ' | |')
-
 
 if __name__ == '__main__':
     main()

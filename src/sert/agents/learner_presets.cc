@@ -36,8 +36,9 @@ pretrain_steps = 2000
 
 // strong plus many demonstrations of the exact planner on the fleet's map, nine tenths of
 // each batch, under a constant margin (docs/results/learning-strong "Demonstrations of the
-// exact planner"; 3000 episodes at 0.75 were 1.1 s slower, 12000 at 0.9 no faster): small
-// grids only (the exact search's limits, exact_search.h).
+// exact planner" and "The ablation": on 10 000 missions 3000 episodes at 0.75 were 1.2 s
+// slower, 12000 at 0.9 -0.5 +- 0.5 s, at the edge of the noise): small grids only (the exact
+// search's limits, exact_search.h).
 constexpr std::string_view kExactDemoKeys = R"(
 demonstrations = "optimal-online"
 demo_episodes = 6000

@@ -30,7 +30,7 @@ Move LoopGuard::Choose(int uav, const world::LocalView& view, const QRow& values
   const int covered = static_cast<int>(std::count(view.cdm, view.cdm + cells_, kCovered));
   if (covered != t.covered) {
     // The CDM changed: a fresh count.
-    std::fill_n(&visits_[static_cast<size_t>(uav) * static_cast<size_t>(cells_)], cells_, 0);
+    std::fill_n(&visits_[Row(uav)], cells_, 0);
     t.covered = covered;
   } else if (t.target.Valid() && t.target != view.self) {
     uint16_t& v = Visits(uav, t.target);  // the move did not get there

@@ -40,9 +40,10 @@ class LoopGuard {
     int covered = -1;   // covered cells in the CDM at the last call (-1: none yet)
     world::Pos target;  // where the last move was to take the UAV
   };
+  // Where UAV `uav`'s counts start in visits_.
+  size_t Row(int uav) const { return static_cast<size_t>(uav) * static_cast<size_t>(cells_); }
   uint16_t& Visits(int uav, world::Pos p) {
-    return visits_[static_cast<size_t>(uav) * static_cast<size_t>(cells_) +
-                   static_cast<size_t>(p.row * cols_ + p.col)];
+    return visits_[Row(uav) + static_cast<size_t>(p.row * cols_ + p.col)];
   }
 
   int rows_ = 0;

@@ -22,12 +22,12 @@ struct PlannerOptions {
 // Known planner names, in the order help texts list them.
 const std::vector<std::string>& PlannerNames();
 
-// Builds planner `name` for `world`. Throws InputError for an unknown name, for `plan`
-// without a plan file (or a malformed one) and for a plan file given to another planner.
 // Whether planner `name` runs the exact search (optimal, optimal-online): its size limits
 // depend on the episode, so callers solve a first episode before writing anything.
 bool UsesExactSearch(std::string_view name);
 
+// Builds planner `name` for `world`. Throws InputError for an unknown name, for `plan`
+// without a plan file (or a malformed one) and for a plan file given to another planner.
 std::unique_ptr<world::Policy> MakePlanner(std::string_view name, const world::World& world,
                                            const PlannerOptions& options = {});
 

@@ -52,12 +52,8 @@ class PredictionLayer {
     return used_ && from_pred_[Index(uav, cell)] != 0;
   }
   // UAV `uav`'s prediction flags per cell (null while the layer is off).
-  uint8_t* flags(int uav) {
-    return used_ ? &from_pred_[static_cast<size_t>(uav) * static_cast<size_t>(cells_)] : nullptr;
-  }
-  const uint8_t* flags(int uav) const {
-    return used_ ? &from_pred_[static_cast<size_t>(uav) * static_cast<size_t>(cells_)] : nullptr;
-  }
+  uint8_t* flags(int uav) { return used_ ? &from_pred_[Index(uav, 0)] : nullptr; }
+  const uint8_t* flags(int uav) const { return used_ ? &from_pred_[Index(uav, 0)] : nullptr; }
 
  private:
   size_t Index(int uav, int cell) const {
