@@ -199,6 +199,30 @@ TEST(TrainerTest, DemonstrationsFromAnExactPlannerPastItsLimitsFailBeforeAnythin
   EXPECT_FALSE(fs::exists(run));
 }
 
+TEST(TrainerTest, TheRunsWallTimeCountsDemonstrationsAndPretraining) {
+  // run.json's wall_s is the whole run's; setup_wall_s, the part before the first training
+  // episode (demonstrations and pre-training), is inside it and survives a resume.
+  TempDir tmp;
+  RunConfig cfg = TinyRun();
+  cfg.learner.demonstrations = "greedy";
+  cfg.learner.demo_episodes = 20;
+  cfg.learner.pretrain_steps = 200;
+  cfg.train.checkpoint_every = 1;
+  const std::string run = tmp.Sub("run");
+  TrainOptions stop = Quiet();
+  stop.stop_after = 1;
+  ASSERT_FALSE(Train(cfg, "", run, stop).finished);
+  const auto first = nlohmann::json::parse(Slurp(fs::path(run) / "run.json"));
+  ASSERT_TRUE(first.contains("setup_wall_s"));
+  const double setup = first["setup_wall_s"].get<double>();
+  EXPECT_GT(setup, 0);
+  EXPECT_GE(first["wall_s"].get<double>(), setup);
+  ASSERT_TRUE(Resume(run, Quiet()).finished);
+  const auto last = nlohmann::json::parse(Slurp(fs::path(run) / "run.json"));
+  EXPECT_EQ(last["setup_wall_s"].get<double>(), setup);  // restored from the checkpoint
+  EXPECT_GE(last["wall_s"].get<double>(), first["wall_s"].get<double>());
+}
+
 TEST(TrainerTest, WithTheWholeMixThePlannerFliesEveryTrainingEpisode) {
   // expert_mix = 1: each training episode is the planner's own episode on that seed, and the
   // learner's greedy choice never flies.
@@ -294,8 +318,10 @@ void ExpectResumeIsExact(const RunConfig& cfg, const std::vector<int>& stops) {
   EXPECT_EQ(Slurp(fs::path(split) / "config.toml"), Slurp(fs::path(straight) / "config.toml"));
   auto a = nlohmann::json::parse(Slurp(fs::path(straight) / "run.json"));
   auto b = nlohmann::json::parse(Slurp(fs::path(split) / "run.json"));
-  a.erase("wall_s");
-  b.erase("wall_s");
+  for (const char* timing : {"wall_s", "setup_wall_s"}) {
+    a.erase(timing);
+    b.erase(timing);
+  }
   EXPECT_EQ(a, b);
 }
 

@@ -25,8 +25,9 @@ namespace {
 constexpr int64_t kMaxCounter = int64_t{1} << 62;
 
 const std::set<std::string>& LoopKeys() {
-  static const std::set<std::string> keys = {"episode",        "env_steps", "act_rng", "wall_s",
-                                             "recent_success", "curve",     "files",   "checksum"};
+  static const std::set<std::string> keys = {"episode", "env_steps",    "act_rng",
+                                             "wall_s",  "setup_wall_s", "recent_success",
+                                             "curve",   "files",        "checksum"};
   return keys;
 }
 
@@ -134,6 +135,7 @@ std::string FormatLoopJson(const CheckpointLoop& loop,
   j["env_steps"] = loop.env_steps;
   j["act_rng"] = loop.act_rng;
   j["wall_s"] = loop.wall_s;
+  j["setup_wall_s"] = loop.setup_wall_s;
   j["recent_success"] = loop.recent_success;
   j["curve"] = loop.curve;
   nlohmann::json sums = nlohmann::json::object();
@@ -189,6 +191,16 @@ CheckpointLoop ParseLoopJson(std::string_view text, const std::string& source, c
     ThrowInput("{}: checkpoint loop state wall_s is not a finite number >= 0", source);
   }
   loop.wall_s = wall->get<double>();
+  // Checkpoints written before setup_wall_s was recorded lack it.
+  const auto setup = j.find("setup_wall_s");
+  if (setup != j.end()) {
+    if (!setup->is_number() || !std::isfinite(setup->get<double>()) || setup->get<double>() < 0 ||
+        setup->get<double>() > loop.wall_s) {
+      ThrowInput("{}: checkpoint loop state setup_wall_s is not a finite number in [0, wall_s]",
+                 source);
+    }
+    loop.setup_wall_s = setup->get<double>();
+  }
   const auto recent = j.find("recent_success");
   const size_t want_recent = static_cast<size_t>(std::min(loop.episode, 100));
   if (recent == j.end() || !recent->is_array() || recent->size() != want_recent) {

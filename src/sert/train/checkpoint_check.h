@@ -30,6 +30,7 @@ struct CheckpointLoop {
   long long env_steps = 0;  // environment steps taken
   std::array<uint64_t, 4> act_rng{};
   double wall_s = 0;
+  double setup_wall_s = 0;          // part of wall_s; optional in loop.json (0 when absent)
   std::vector<int> recent_success;  // the last min(episode, 100) episodes, 0 or 1
   std::string curve;                // learning_curve.csv up to `episode`
 };

@@ -46,7 +46,9 @@ struct LoopState {
   int episode = 0;          // episodes finished
   long long env_steps = 0;  // environment steps taken
   std::array<uint64_t, 4> act_rng{};
-  double wall_s = 0;
+  double wall_s = 0;               // the whole run's, setup_wall_s included
+  double setup_wall_s = 0;         // curriculum load, demonstrations and pre-training (0: none or
+                                   // unknown, a checkpoint written before it was recorded)
   std::deque<int> recent_success;  // last 100 episodes
 };
 
@@ -87,6 +89,7 @@ void WriteRunJson(const std::string& run_dir, const RunConfig& cfg, const world:
   j["cols"] = w.cols();
   j["status"] = status;
   j["wall_s"] = loop.wall_s;
+  if (loop.setup_wall_s > 0) j["setup_wall_s"] = loop.setup_wall_s;
   if (!error.empty()) j["error"] = error;
   j["config_hash"] = ConfigHash(cfg);
   WriteFileAtomic(fs::path(run_dir) / "run.json", j.dump(2) + "\n");
@@ -116,11 +119,17 @@ class Loop {
     WriteFileAtomic(fs::path(run_dir_) / "config.toml", config::ToToml(cfg_));
     curve_ = kCurveHeader;
     WriteRunJson(run_dir_, cfg_, *world_, "running", loop_);
+    const auto t0 = std::chrono::steady_clock::now();
     // ---- curriculum: start from another run's primary networks ----
     if (!cfg_.train.init_from.empty()) learner_->InitPrimaryFrom(cfg_.train.init_from);
     // ---- demonstrations (DQfD): planner episodes pinned in the replay, then pre-training ----
     RecordDemonstrations(cfg_.learner, world_, static_cast<uint64_t>(cfg_.train.seed), store_);
     for (int k = 0; k < cfg_.learner.pretrain_steps; ++k) learner_->PretrainStep(store_);
+    // The run's wall time starts here, so that it counts this setup (with 6000 demonstration
+    // episodes and 20 000 pre-training steps, about as long as 2000 training episodes).
+    loop_.setup_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    loop_.wall_s = loop_.setup_wall_s;
   }
 
   void LoadCheckpoint() {
@@ -143,6 +152,7 @@ class Loop {
     loop_.env_steps = loaded.env_steps;
     loop_.act_rng = loaded.act_rng;
     loop_.wall_s = loaded.wall_s;
+    loop_.setup_wall_s = loaded.setup_wall_s;
     loop_.recent_success.assign(loaded.recent_success.begin(), loaded.recent_success.end());
     curve_ = loaded.curve;
     act_rng_.SetState(loop_.act_rng);
@@ -319,6 +329,7 @@ class Loop {
     saved.env_steps = loop_.env_steps;
     saved.act_rng = loop_.act_rng;
     saved.wall_s = loop_.wall_s;
+    saved.setup_wall_s = loop_.setup_wall_s;
     saved.recent_success.assign(loop_.recent_success.begin(), loop_.recent_success.end());
     saved.curve = curve_;
     const std::string learner_bytes = ReadFile(tmp / "learner.safetensors");
