@@ -26,7 +26,8 @@
 //   n_step = 1              n-step returns in the primary and intermediate targets
 //   demonstrations = "none" greedy | boustrophedon | greedy+boustrophedon | optimal (the exact
 //                           planner with full map knowledge, small grids only) | optimal-online
-//                           (the exact planner on the fleet's map, replanned): planner episodes
+//                           (the exact planner on the fleet's map, replanned) | rollout (the
+//                           multi-agent rollout over greedy, any grid): planner episodes
 //                           kept in the replay from the start (DQfD, Hester et al. 2018), with
 //                           demo_episodes per planner, demo_fraction of each batch, the
 //                           large-margin loss (margin 0.8, margin_weight decaying linearly to 0
@@ -152,9 +153,9 @@ struct LearnerConfig {
             "one primary network for every UAV (UAV index one-hot as input)");
     v.Field("n_step", n_step, "n-step returns in the primary and intermediate targets",
             Range{1, 64});
-    v.Choice(
-        "demonstrations", demonstrations, "planner episodes kept in the replay (DQfD)",
-        {"none", "greedy", "boustrophedon", "greedy+boustrophedon", "optimal", "optimal-online"});
+    v.Choice("demonstrations", demonstrations, "planner episodes kept in the replay (DQfD)",
+             {"none", "greedy", "boustrophedon", "greedy+boustrophedon", "optimal",
+              "optimal-online", "rollout"});
     v.Field("demo_episodes", demo_episodes, "demonstration episodes per planner", Range{1, 100000});
     v.Field("demo_fraction", demo_fraction, "share of each primary batch from demonstrations",
             Range{0, 1});

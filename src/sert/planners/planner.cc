@@ -4,6 +4,7 @@
 #include "sert/core/error.h"
 #include "sert/planners/boustrophedon.h"
 #include "sert/planners/greedy.h"
+#include "sert/planners/greedy_rollout.h"
 #include "sert/planners/optimal.h"
 #include "sert/planners/optimal_online.h"
 #include "sert/planners/plan_replay.h"
@@ -12,8 +13,8 @@
 namespace sert::planners {
 
 const std::vector<std::string>& PlannerNames() {
-  static const std::vector<std::string> kNames = {"greedy", "boustrophedon", "random",
-                                                  "plan",   "optimal",       "optimal-online"};
+  static const std::vector<std::string> kNames = {"greedy",  "boustrophedon",  "random", "plan",
+                                                  "optimal", "optimal-online", "rollout"};
   return kNames;
 }
 
@@ -36,6 +37,7 @@ std::unique_ptr<world::Policy> MakePlanner(std::string_view name, const world::W
   if (name == "random") return std::make_unique<RandomPolicy>();
   if (name == "optimal") return std::make_unique<OptimalPolicy>();
   if (name == "optimal-online") return std::make_unique<OnlineOptimalPolicy>();
+  if (name == "rollout") return std::make_unique<GreedyRolloutPolicy>();
   std::string known;
   for (const auto& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
   ThrowInput("unknown planner '{}' (known planners: {})", name, known);

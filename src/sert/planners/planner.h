@@ -1,8 +1,8 @@
 // The factory of the non-learning planners: greedy (greedy.h), boustrophedon
 // (boustrophedon.h), random (random_policy.h), plan (plan_replay.h), the exact reference
-// optimal (optimal.h) and the exact planner on the fleet's map, optimal-online
-// (optimal_online.h). Each is a world::Policy driven by planners::RunEpisode like any learned
-// policy.
+// optimal (optimal.h), the exact planner on the fleet's map, optimal-online
+// (optimal_online.h), and the multi-agent rollout over greedy, rollout (greedy_rollout.h). Each is
+// a world::Policy driven by planners::RunEpisode like any learned policy.
 #pragma once
 
 #include <memory>

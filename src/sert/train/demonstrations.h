@@ -1,10 +1,10 @@
 // Demonstrations for DQfD-style learning (Hester et al. 2018, "Deep Q-learning from
 // Demonstrations"; README "Learning"): episodes of the non-learning planners of
-// learner.demonstrations (greedy, boustrophedon, optimal, optimal-online) played through the same
-// environment as the learner and written into the replay store with the learner's own snapshots,
-// then pinned there for the whole run (replay/transition_store.h). Episode e of planner p (in the
-// order of learner.demonstrations) resets with EpisodeSeed(DeriveSeed(run seed, 0xDE30 + p), e), so
-// the demonstrations never repeat a training episode's seed.
+// learner.demonstrations (greedy, boustrophedon, optimal, optimal-online, rollout) played through
+// the same environment as the learner and written into the replay store with the learner's own
+// snapshots, then pinned there for the whole run (replay/transition_store.h). Episode e of planner
+// p (in the order of learner.demonstrations) resets with EpisodeSeed(DeriveSeed(run seed, 0xDE30 +
+// p), e), so the demonstrations never repeat a training episode's seed.
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,233 @@
+// Multi-agent rollout over a greedy base policy (see greedy_rollout.h).
+#include "sert/planners/greedy_rollout.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include "sert/planners/coordination.h"
+
+namespace sert::planners {
+
+using world::Cell;
+using world::Env;
+
+namespace {
+constexpr auto kCovered = static_cast<uint8_t>(Cell::kCovered);
+constexpr auto kObstacle = static_cast<uint8_t>(Cell::kObstacle);
+constexpr int kNone = -1;
+}  // namespace
+
+void GreedyRolloutPolicy::SetModel(int rows, int cols, const std::vector<uint8_t>& blocked,
+                                   int step_limit) {
+  if (rows != rows_ || cols != cols_) {
+    rows_ = rows;
+    cols_ = cols;
+    const int cells = rows * cols;
+    nbr_.assign(static_cast<size_t>(cells), {kNone, kNone, kNone, kNone});
+    for (int k = 0; k < cells; ++k) {
+      const int r = k / cols, c = k % cols;
+      auto& n = nbr_[static_cast<size_t>(k)];  // up, down, left, right (world::Move order)
+      if (r > 0) n[0] = k - cols;
+      if (r + 1 < rows) n[1] = k + cols;
+      if (c > 0) n[2] = k - 1;
+      if (c + 1 < cols) n[3] = k + 1;
+    }
+    dist_.assign(static_cast<size_t>(cells), 0);
+    first_.assign(static_cast<size_t>(cells), 0);
+    queue_.assign(static_cast<size_t>(cells), 0);
+    claimed_.assign(static_cast<size_t>(cells), 0);
+  }
+  blocked_ = blocked;
+  limit_ = step_limit;
+}
+
+void GreedyRolloutPolicy::BaseStep(const State& s, const std::vector<int>& forced,
+                                   std::vector<int>& next) {
+  const size_t n = s.pos.size();
+  next.assign(n, kNone);
+  std::fill(claimed_.begin(), claimed_.end(), uint8_t{0});
+  any_goal_ = false;
+  for (size_t j = 0; j < n; ++j) {
+    const int here = s.pos[j];
+    if (here < 0) continue;
+    if (forced[j] >= 0) {
+      next[j] = forced[j];
+      claimed_[static_cast<size_t>(forced[j])] = 1;
+      continue;
+    }
+    // BFS over the unblocked cells for the nearest unclaimed uncovered cell, the most
+    // enclosed among equally near ones, then the first reached.
+    std::fill(dist_.begin(), dist_.end(), -1);
+    int head = 0, tail = 0;
+    dist_[static_cast<size_t>(here)] = 0;
+    first_[static_cast<size_t>(here)] = here;
+    queue_[static_cast<size_t>(tail++)] = here;
+    int best = kNone, best_score = -1;
+    while (head < tail) {
+      const int k = queue_[static_cast<size_t>(head++)];
+      const int d = dist_[static_cast<size_t>(k)];
+      if (best >= 0 && d > dist_[static_cast<size_t>(best)]) break;  // that level is done
+      if (k != here && !s.covered[static_cast<size_t>(k)] && !claimed_[static_cast<size_t>(k)]) {
+        int score = 0;
+        for (int q : nbr_[static_cast<size_t>(k)]) {
+          score += q < 0 || blocked_[static_cast<size_t>(q)] || s.covered[static_cast<size_t>(q)]
+                       ? 1
+                       : 0;
+        }
+        if (score > best_score) {
+          best = k;
+          best_score = score;
+        }
+      }
+      if (best >= 0) continue;  // no need to look further than this level
+      for (int q : nbr_[static_cast<size_t>(k)]) {
+        if (q < 0 || blocked_[static_cast<size_t>(q)] || dist_[static_cast<size_t>(q)] >= 0) {
+          continue;
+        }
+        dist_[static_cast<size_t>(q)] = d + 1;
+        first_[static_cast<size_t>(q)] = k == here ? q : first_[static_cast<size_t>(k)];
+        queue_[static_cast<size_t>(tail++)] = q;
+      }
+    }
+    if (best < 0) {
+      next[j] = here;  // nothing reachable left: stay (the model only)
+      continue;
+    }
+    any_goal_ = true;
+    next[j] = first_[static_cast<size_t>(best)];
+    claimed_[static_cast<size_t>(best)] = 1;
+    claimed_[static_cast<size_t>(next[j])] = 1;
+  }
+}
+
+void GreedyRolloutPolicy::Advance(State& s, const std::vector<int>& next, Cost& c) {
+  for (size_t j = 0; j < s.pos.size(); ++j) {
+    if (s.pos[j] < 0) continue;
+    const bool moved = next[j] != s.pos[j];
+    s.pos[j] = next[j];
+    uint8_t& cov = s.covered[static_cast<size_t>(next[j])];
+    if (cov) {
+      c.overlaps += moved ? 1 : 0;
+    } else {
+      cov = 1;
+      --left_;
+    }
+  }
+  ++c.steps;
+  c.uncovered_sum += left_;
+}
+
+GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(State s, const std::vector<int>& forced) {
+  left_ = 0;
+  for (size_t k = 0; k < s.covered.size(); ++k) left_ += !s.covered[k] && !blocked_[k] ? 1 : 0;
+  Cost c;
+  std::vector<int>& next = next_;
+  const std::vector<int>& none = none_;
+  none_.assign(s.pos.size(), kNone);
+  BaseStep(s, forced, next);
+  Advance(s, next, c);
+  while (c.steps < limit_) {
+    BaseStep(s, none, next);
+    if (!any_goal_) return c;
+    Advance(s, next, c);
+  }
+  // Out of steps with cells left: ranked after every simulation that finished.
+  BaseStep(s, none, next);
+  if (any_goal_) c.steps = limit_ + left_;
+  return c;
+}
+
+void GreedyRolloutPolicy::BeginEpisode(const Env& env, uint64_t seed) {
+  rng_.Seed(seed);
+  rows_ = cols_ = 0;  // SetModel sizes the scratch on the first step
+  decided_step_ = -1;
+  costs_.assign(static_cast<size_t>(env.num_uavs()), {});
+  choice_.assign(static_cast<size_t>(env.num_uavs()), kNone);
+}
+
+void GreedyRolloutPolicy::Decide(const Env& env) {
+  const int cells = env.rows() * env.cols();
+  const uint8_t* cdm = env.ugv_cdm();
+  std::vector<uint8_t> blocked(static_cast<size_t>(cells));
+  State s;
+  s.covered.assign(static_cast<size_t>(cells), 0);
+  for (int k = 0; k < cells; ++k) {
+    blocked[static_cast<size_t>(k)] = cdm[k] == kObstacle ? 1 : 0;
+    s.covered[static_cast<size_t>(k)] = cdm[k] == kCovered ? 1 : 0;
+  }
+  const int n = env.num_uavs();
+  s.pos.assign(static_cast<size_t>(n), kNone);
+  for (int j = 0; j < n; ++j) {
+    if (!env.alive(j) || env.retired(j)) continue;
+    const int k = env.truth().Index(env.pos(j));  // geometry only: cell -> index
+    s.pos[static_cast<size_t>(j)] = k;
+    s.covered[static_cast<size_t>(k)] = 1;  // a UAV's own cell is covered
+  }
+  SetModel(env.rows(), env.cols(), blocked, env.world().max_steps() - env.step());
+  // forced[j]: the cell UAV j has chosen, kNone where that is the base policy's own move, so
+  // that the simulation of a UAV's base move is exactly that of its predecessor's choice (the
+  // base policy claims its goal too, a forced move only its cell).
+  std::vector<int> forced(static_cast<size_t>(n), kNone);
+  base_cost_ = joint_cost_ = Simulate(s, forced);
+  std::vector<int> base;
+  for (int i = 0; i < n; ++i) {
+    auto& costs = costs_[static_cast<size_t>(i)];
+    for (Cost& c : costs) c.steps = -1;
+    choice_[static_cast<size_t>(i)] = kNone;
+    const int here = s.pos[static_cast<size_t>(i)];
+    if (here < 0) continue;
+    BaseStep(s, forced, base);
+    const int base_cell = base[static_cast<size_t>(i)];
+    const uint8_t legal = env.LegalMask(i);
+    int best = kNone;
+    for (int m = 0; m < world::kNumMoves; ++m) {
+      const int q = nbr_[static_cast<size_t>(here)][static_cast<size_t>(m)];
+      if (q < 0 || blocked_[static_cast<size_t>(q)] || !(legal & (1u << m))) continue;
+      std::vector<int> trial = forced;
+      trial[static_cast<size_t>(i)] = q == base_cell ? kNone : q;
+      costs[static_cast<size_t>(m)] = Simulate(s, trial);
+      if (best < 0) {
+        best = m;
+        continue;
+      }
+      const Cost& c = costs[static_cast<size_t>(m)];
+      const Cost& b = costs[static_cast<size_t>(best)];
+      const int best_cell = nbr_[static_cast<size_t>(here)][static_cast<size_t>(best)];
+      // Strictly cheaper wins; on a tie the base policy's move.
+      if (c < b || (c == b && q == base_cell && best_cell != base_cell)) best = m;
+    }
+    if (best < 0) continue;
+    choice_[static_cast<size_t>(i)] = best;
+    const int cell = nbr_[static_cast<size_t>(here)][static_cast<size_t>(best)];
+    forced[static_cast<size_t>(i)] = cell == base_cell ? kNone : cell;
+    joint_cost_ = costs[static_cast<size_t>(best)];
+  }
+  decided_step_ = env.step();
+}
+
+world::Move GreedyRolloutPolicy::Act(const Env& env, int uav) {
+  if (env.step() != decided_step_) Decide(env);
+  const uint8_t* known = env.cdm(uav);
+  if (BackOff(env, uav, rng_)) return FallbackMove(env, uav, known, rng_);
+  const int chosen = choice_[static_cast<size_t>(uav)];
+  if (chosen < 0) return FallbackMove(env, uav, known, rng_);
+  const auto& costs = costs_[static_cast<size_t>(uav)];
+  // The chosen move if it is safe, else the cheapest safe one in the lookahead.
+  std::array<int, world::kNumMoves> order{};
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (a == chosen || b == chosen) return a == chosen && b != chosen;
+    const bool va = costs[static_cast<size_t>(a)].steps >= 0;
+    const bool vb = costs[static_cast<size_t>(b)].steps >= 0;
+    if (va != vb) return va;
+    return va && costs[static_cast<size_t>(a)] < costs[static_cast<size_t>(b)];
+  });
+  for (int m : order) {
+    if (costs[static_cast<size_t>(m)].steps < 0) break;
+    const auto move = static_cast<world::Move>(m);
+    if (SafeMove(env, uav, world::Apply(env.pos(uav), move), known)) return move;
+  }
+  return FallbackMove(env, uav, known, rng_);
+}
+
+}  // namespace sert::planners

@@ -1,0 +1,103 @@
+// Multi-agent rollout over a greedy base policy on the fleet's map: `--planner rollout`
+// (issue 13, a teacher for demonstrations on grids past the exact search's limits, and a
+// planner row beside greedy). One-step lookahead with a base policy (Bertsekas, "Multiagent
+// rollout algorithms and reinforcement learning", 2020): at every step the UAVs decide in
+// index order; UAV i tries each of its moves, with the UAVs before it on the moves they have
+// already chosen and those after it on the base policy's moves, then simulates the base
+// policy for every UAV to the end of the episode, and keeps the move whose simulation ends
+// soonest (then: fewer overlaps, then: cells covered earlier; ties keep the base policy's own
+// move). In the simulation model the joint move chosen never finishes later than the base
+// policy's (each UAV keeps its predecessor's simulation unless it finds a cheaper one).
+//
+// The simulation model is the UGV's map, as `optimal-online`'s (optimal_online.h): known
+// obstacles blocked, every other cell free, the cells the merged CDM shows covered as
+// covered, and the UAVs where they are. It never reads the ground truth, so its moves are a
+// function of what connected UAVs observe. The base policy in the model: each UAV in index
+// order flies one step toward the nearest uncovered cell by BFS (among equally near ones the
+// most enclosed, as greedy.h), skipping cells that earlier UAVs are heading for or entering
+// this step; collisions are not modelled, a UAV with nothing reachable left stays.
+//
+// On the real environment each chosen move passes the shared move rules (coordination.h):
+// an unsafe choice gives way to the best safe one in the lookahead, and a UAV blocked last
+// step backs off half of the time, as greedy's do. It is centralised (one lookahead for
+// every alive UAV from the UGV's map) and does not model comm loss.
+//
+// Cost: per step about 4 N simulations of the rest of the episode, each N BFS per simulated
+// step (15 x 15 with 5 UAVs: about 10 ms per step; bench/optimal_bench).
+//
+// Parameters: none. Deterministic given the episode seed (its back-offs are seeded).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sert/core/rng.h"
+#include "sert/world/policy.h"
+
+namespace sert::planners {
+
+class GreedyRolloutPolicy : public world::Policy {
+ public:
+  std::string Name() const override { return "rollout"; }
+  void BeginEpisode(const world::Env& env, uint64_t seed) override;
+  world::Move Act(const world::Env& env, int uav) override;
+
+  // The simulation model's state: what the UGV knows.
+  struct State {
+    std::vector<uint8_t> covered;  // per cell: 1 covered
+    std::vector<int> pos;          // per UAV: cell index, -1 when not flying
+  };
+  // How a simulation ended: steps until the last reachable cell was covered, overlaps
+  // (entries into covered cells) and the sum over steps of the cells still uncovered.
+  struct Cost {
+    int steps = 0;
+    int overlaps = 0;
+    long long uncovered_sum = 0;
+    friend bool operator<(const Cost& a, const Cost& b) {
+      if (a.steps != b.steps) return a.steps < b.steps;
+      if (a.overlaps != b.overlaps) return a.overlaps < b.overlaps;
+      return a.uncovered_sum < b.uncovered_sum;
+    }
+    friend bool operator==(const Cost& a, const Cost& b) = default;
+  };
+
+  // In the model, this step's: the base policy's cost and that of the joint move chosen
+  // (never more steps; overlaps may be more, as the base policy may stay and a UAV may not).
+  Cost base_cost() const { return base_cost_; }
+  Cost joint_cost() const { return joint_cost_; }
+
+  // ---- the model, public for tests ----
+  // Sets the model's grid (obstacles as blocked) and step limit.
+  void SetModel(int rows, int cols, const std::vector<uint8_t>& blocked, int step_limit);
+  // The base policy's move (a neighbour cell index, or the UAV's own cell to stay) of every
+  // UAV for one step from `s`, with `forced[j]` >= 0 fixing UAV j's next cell.
+  void BaseStep(const State& s, const std::vector<int>& forced, std::vector<int>& next);
+  // Simulates from `s`: the first step with `forced` (-1 entries: base), then the base policy
+  // for every UAV until every reachable cell is covered or the step limit.
+  Cost Simulate(State s, const std::vector<int>& forced);
+
+ private:
+  void Decide(const world::Env& env);
+  // Applies one joint step of cells `next` to `s`; adds to `c`.
+  void Advance(State& s, const std::vector<int>& next, Cost& c);
+
+  int rows_ = 0, cols_ = 0, limit_ = 0;
+  std::vector<uint8_t> blocked_;
+  std::vector<std::array<int, 4>> nbr_;  // per cell, in move order: index or -1
+  // BFS scratch
+  std::vector<int> dist_, first_, queue_;
+  std::vector<uint8_t> claimed_;
+  bool any_goal_ = false;  // whether the last BaseStep found a cell to head for
+  int left_ = 0;           // uncovered unblocked cells in the simulation
+  std::vector<int> next_, none_;
+
+  Rng rng_;
+  int decided_step_ = -1;
+  Cost base_cost_, joint_cost_;
+  std::vector<std::array<Cost, 4>> costs_;  // per UAV, per move (steps < 0: not a candidate)
+  std::vector<int> choice_;                 // per UAV: the chosen move, -1 none
+};
+
+}  // namespace sert::planners
