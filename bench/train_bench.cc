@@ -5,15 +5,18 @@
 // per iteration is the time per environment step, wall clock, so that the 2-thread rows show
 // what the phase-parallel updates buy; the `paper` rows use the defaults of DESIGN.md §4,
 // `tuned` the preset of the committed paper-figure results, `strong` the default learner of
-// `sert train` (README "Learning"). The counters break one step down, in ms of wall time:
-// act (every UAV's ε-greedy choice), env (step and replay commit), sample (batches with the
-// similarity sampler's TD scoring), targets (bootstrap values, v_int), updates (primaries and
-// mixer), sync (soft target updates); and cpu_ms, the process CPU time per step.
+// `sert train` (README "Learning"), `strong-rollout` with 100 of its rollout demonstration
+// episodes pinned (a run pins 1000) and a training step every 8 env steps (the time per
+// iteration is then the mean over the steps with and without one). The counters break one step
+// down, in ms of wall time: act (every UAV's ε-greedy choice), env (step and replay commit), sample
+// (batches with the similarity sampler's TD scoring), targets (bootstrap values, v_int), updates
+// (primaries and mixer), sync (soft target updates); and cpu_ms, the process CPU time per step.
 //
 //   BM_TrainEnvStep/<scenario>_<learner preset>/threads:T
 //     small_5x5_2uav = paper-small, large_15x15_5uav = paper-large
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <memory>
@@ -22,6 +25,7 @@
 #include "sert/agents/learner.h"
 #include "sert/core/malloc_tuning.h"
 #include "sert/replay/transition_store.h"
+#include "sert/train/demonstrations.h"
 #include "sert/train/run_config.h"
 #include "sert/world/env.h"
 #include "sert/world/world.h"
@@ -56,6 +60,13 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
     store.Commit(env);
     if (train) learner->TrainStep(store, env);
   };
+  // A preset with demonstrations draws most of each batch from them (demo_fraction), which
+  // skips the similarity sampler's TD scoring for those samples: pin some, as a run does.
+  if (cfg.learner.UsesDemonstrations()) {
+    agents::LearnerConfig demo = cfg.learner;
+    demo.demo_episodes = std::min(demo.demo_episodes, 100);
+    train::RecordDemonstrations(demo, world, 1, store);
+  }
   env.Reset(99);
   // A replay of a few thousand random steps, and a warm-up of training steps, so that
   // buffers are sized and pages touched before timing.
@@ -82,8 +93,8 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
     env.Step();
     store.Commit(env);
     env_ms += since(t);
-    learner->TrainStep(store, env);
-    ++steps;
+    // A training step every learner.train_every env steps, as in the trainer.
+    if (++steps % cfg.learner.train_every == 0) learner->TrainStep(store, env);
   }
   const double cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   const agents::PhaseTimes after = learner->phase_times();
@@ -120,6 +131,12 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong, "paper-small", "strong
     ->ArgName("threads")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_rollout, "paper-small", "strong-rollout")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_paper, "paper-large", "paper")
     ->Arg(1)
     ->Arg(2)
@@ -133,6 +150,12 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_tuned, "paper-large", "tuned
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong, "paper-large", "strong")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_rollout, "paper-large", "strong-rollout")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")

@@ -80,6 +80,24 @@ TEST(LearnerPresets, StrongExactIsStrongPlusExactPlannerDemonstrations) {
   ExpectStrongBesidesTheDemonstrationKeys(strong, exact);
 }
 
+TEST(LearnerPresets, StrongRolloutIsStrongPlusRolloutDemonstrationsAndSparserUpdates) {
+  toml::table a;
+  ApplyLearnerPreset(a, "strong");
+  toml::table b;
+  ApplyLearnerPreset(b, "strong-rollout");
+  LearnerConfig strong = Read(a);
+  const LearnerConfig rollout = Read(b);
+  EXPECT_EQ(rollout.demonstrations, "rollout");
+  EXPECT_EQ(rollout.demo_episodes, 1000);
+  EXPECT_DOUBLE_EQ(rollout.demo_fraction, 0.9);
+  EXPECT_EQ(rollout.margin_decay_steps, 0);
+  EXPECT_EQ(rollout.pretrain_steps, 20000);
+  EXPECT_EQ(rollout.train_every, 8);
+  EXPECT_EQ(strong.train_every, 1);
+  strong.train_every = rollout.train_every;
+  ExpectStrongBesidesTheDemonstrationKeys(strong, rollout);
+}
+
 TEST(LearnerPresets, TheConfigsOwnKeysWin) {
   toml::table t = config::ParseToml("[learner]\ntau = 0.25\nalgo = \"qmix\"\n", "test");
   ApplyLearnerPreset(t, "tuned");

@@ -47,11 +47,26 @@ margin_decay_steps = 0
 pretrain_steps = 20000
 )";
 
+// strong plus demonstrations of the multi-agent rollout over greedy (planners/greedy_rollout.h),
+// which works on any grid (paper-large: 488 s against greedy's 566 s), nine tenths of each
+// batch, a constant margin, 20000 pre-training steps and a training step every 8 env steps
+// (docs/results/learning-strong "Rollout demonstrations").
+constexpr std::string_view kRolloutDemoKeys = R"(
+demonstrations = "rollout"
+demo_episodes = 1000
+demo_fraction = 0.9
+margin_decay_steps = 0
+pretrain_steps = 20000
+train_every = 8
+)";
+
 }  // namespace
 
 const std::vector<LearnerPreset>& LearnerPresets() {
   static const std::string strong_demos = std::string(kStrongKeys) + std::string(kDemoKeys);
   static const std::string strong_exact = std::string(kStrongKeys) + std::string(kExactDemoKeys);
+  static const std::string strong_rollout =
+      std::string(kStrongKeys) + std::string(kRolloutDemoKeys);
   static const std::vector<LearnerPreset> kPresets = {
       {"paper", "paper Table 1 / DESIGN.md 4 exactly (the defaults)", ""},
       {"tuned",
@@ -79,6 +94,11 @@ double_q = true
        "constant large-margin loss and 20000 pre-training steps (the best on paper-small; "
        "fly it with the loop guard)",
        strong_exact},
+      {"strong-rollout",
+       "strong, plus 1000 demonstration episodes of the rollout planner (any grid), nine "
+       "tenths of each batch, a constant large-margin loss, 20000 pre-training steps and a "
+       "training step every 8 environment steps",
+       strong_rollout},
   };
   return kPresets;
 }

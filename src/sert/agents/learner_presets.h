@@ -15,6 +15,9 @@
 //          20000 pre-training steps: the best learner on paper-small (evaluate it with the
 //          loop guard), for grids within the exact search's limits (36 free cells; a larger
 //          grid is refused before the run starts)
+//   strong-rollout  strong plus 1000 demonstration episodes of the rollout planner
+//          (planners/greedy_rollout.h; any grid), nine tenths of each batch, a constant
+//          margin, 20000 pre-training steps and one training step every 8 environment steps
 // `sert train` and `sert experiment run` apply kDefaultLearnerPreset when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
 #pragma once
@@ -35,7 +38,8 @@ struct LearnerPreset {
 
 const std::vector<LearnerPreset>& LearnerPresets();
 
-// "paper, tuned, strong, strong-demos, strong-exact": the names, for help texts and messages.
+// "paper, tuned, strong, strong-demos, strong-exact, strong-rollout": the names, for help texts and
+// messages.
 std::string LearnerPresetNames();
 
 // The preset called `name`; InputError listing the known names otherwise.
