@@ -15,7 +15,11 @@
 // function of what connected UAVs observe. The base policy in the model: each UAV in index
 // order flies one step toward the nearest uncovered cell by BFS (among equally near ones the
 // most enclosed, as greedy.h), skipping cells that earlier UAVs are heading for or entering
-// this step; collisions are not modelled, a UAV with nothing reachable left stays.
+// this step, with a first step that keeps the environment's move rules against the earlier
+// UAVs (not onto one's target, no swap); a UAV with nothing reachable left stays. The moves
+// UAV i tries keep the same rules against the moves chosen before it, so that the joint move
+// simulated is one the environment carries out (a livelock on paper-large with 3 UAVs came
+// from two UAVs simulated into the same cell).
 //
 // On the real environment each chosen move passes the shared move rules (coordination.h):
 // an unsafe choice gives way to the best safe one in the lookahead, and a UAV blocked last
@@ -67,6 +71,7 @@ class GreedyRolloutPolicy : public world::Policy {
   // (never more steps; overlaps may be more, as the base policy may stay and a UAV may not).
   Cost base_cost() const { return base_cost_; }
   Cost joint_cost() const { return joint_cost_; }
+  const std::array<Cost, 4>& costs(int uav) const { return costs_[static_cast<size_t>(uav)]; }
 
   // ---- the model, public for tests ----
   // Sets the model's grid (obstacles as blocked) and step limit.
@@ -88,9 +93,10 @@ class GreedyRolloutPolicy : public world::Policy {
   std::vector<std::array<int, 4>> nbr_;  // per cell, in move order: index or -1
   // BFS scratch
   std::vector<int> dist_, first_, queue_;
-  std::vector<uint8_t> claimed_;
-  bool any_goal_ = false;  // whether the last BaseStep found a cell to head for
-  int left_ = 0;           // uncovered unblocked cells in the simulation
+  std::vector<uint8_t> claimed_;  // goals and next cells of earlier UAVs this step
+  std::vector<uint8_t> taken_;    // next cells of earlier UAVs this step
+  bool any_goal_ = false;         // whether the last BaseStep found a cell to head for
+  int left_ = 0;                  // uncovered unblocked cells in the simulation
   std::vector<int> next_, none_;
 
   Rng rng_;
