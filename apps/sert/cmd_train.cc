@@ -89,9 +89,12 @@ void RunTrain(const TrainArgs& args) {
   if (args.threads > 0) sa.overrides.push_back(fmt::format("train.threads={}", args.threads));
   ConfigSource src = LoadConfigSource(sa);
   // The preset fills only the [learner] keys that the config and the --set overrides leave.
-  const std::string learner_preset = args.learner_preset.empty()
-                                         ? std::string(agents::kDefaultLearnerPreset)
-                                         : args.learner_preset;
+  // Unnamed, it depends on the algorithm the config and overrides give (learner_presets.h).
+  std::string learner_preset = args.learner_preset;
+  if (learner_preset.empty()) {
+    const std::string algo = src.table["learner"]["algo"].value_or(std::string("sert-dqn"));
+    learner_preset = std::string(agents::DefaultTrainLearnerPreset(algo));
+  }
   agents::ApplyLearnerPreset(src.table, learner_preset);
   const auto cfg = ReadConfig<train::RunConfig>(src);
   BuildScenario(src, cfg.scenario);  // validates the scenario against its map up front
@@ -142,7 +145,8 @@ void AddTrainCommand(CLI::App& app) {
   cmd->add_option(
          "--learner-preset", args->learner_preset,
          "built-in [learner] values under the config's own: " + agents::LearnerPresetNames() +
-             " (default " + std::string(agents::kDefaultLearnerPreset) +
+             " (default " + std::string(agents::DefaultTrainLearnerPreset("sert-dqn")) +
+             ", for qmix and vdn " + std::string(agents::DefaultTrainLearnerPreset("qmix")) +
              "; paper = the paper's Table 1 exactly)")
       ->type_name("NAME");
   cmd->add_option("--resume", args->resume_dir, "continue the run in RUN_DIR")

@@ -217,17 +217,31 @@ TEST_F(SertCli, SeedsOutOfRangeAreRefusedNotWrapped) {
   ExpectInputError("train --preset paper-small --seed -1 --out r", "--seed = '-1'");
 }
 
-TEST_F(SertCli, TrainUsesTheStrongLearnerUnlessAPresetIsNamed) {
-  // No --learner-preset: the default preset (strong); `paper` keeps Table 1's values. No
-  // training step runs (learning_starts): the test is about the config (fast under ASan).
-  const std::string quick = " --set learner.learning_starts=100000 ";
+TEST_F(SertCli, TrainUsesTheStrongRolloutLearnerUnlessAPresetIsNamed) {
+  // No --learner-preset: the default preset (strong-rollout; strong for qmix and vdn, which
+  // cannot take demonstrations); `paper` keeps Table 1's values. No training step runs
+  // (learning_starts) and the demonstrations are cut short: the test is about the config
+  // (fast under ASan).
+  const std::string quick =
+      " --set learner.learning_starts=100000 --set learner.demo_episodes=1 "
+      "--set learner.pretrain_steps=1 ";
   ASSERT_EQ(Run("train --preset paper-small --episodes 2 --seed 1 --out d" + quick), 0) << err_;
-  EXPECT_THAT(out_, HasSubstr("learner preset strong"));
+  EXPECT_THAT(out_, HasSubstr("learner preset strong-rollout"));
   const std::string d = Slurp(dir_ / "d" / "config.toml");
   EXPECT_THAT(d, HasSubstr("observation = 'window'"));
   EXPECT_THAT(d, HasSubstr("shared_network = true"));
-  ASSERT_EQ(Run("train --preset paper-small --learner-preset paper --episodes 2 --seed 1 --out p" +
-                quick),
+  EXPECT_THAT(d, HasSubstr("demonstrations = 'rollout'"));
+  EXPECT_THAT(d, HasSubstr("train_every = 8"));
+  ASSERT_EQ(Run("train --preset paper-small --algo qmix --episodes 2 --seed 1 --out q "
+                "--set learner.learning_starts=100000"),
+            0)
+      << err_;
+  EXPECT_THAT(out_, HasSubstr("learner preset strong)"));
+  const std::string q = Slurp(dir_ / "q" / "config.toml");
+  EXPECT_THAT(q, HasSubstr("shared_network = true"));
+  EXPECT_THAT(q, HasSubstr("demonstrations = 'none'"));
+  ASSERT_EQ(Run("train --preset paper-small --learner-preset paper --episodes 2 --seed 1 --out p"
+                " --set learner.learning_starts=100000"),
             0)
       << err_;
   EXPECT_THAT(out_, HasSubstr("learner preset paper"));

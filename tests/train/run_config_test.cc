@@ -34,8 +34,13 @@ TEST(PresetRunConfig, ScenarioPresetWithTheLearnerPresetsKeys) {
   EXPECT_EQ(tuned.train.episodes, paper.train.episodes);
 }
 
-TEST(PresetRunConfig, StrongIsTheDefaultLearnerWithoutDemonstrations) {
+TEST(PresetRunConfig, StrongIsTheExperimentsDefaultLearnerWithoutDemonstrations) {
+  // sert experiment run's default; sert train's is strong-rollout, strong for qmix and vdn.
   EXPECT_EQ(agents::kDefaultLearnerPreset, "strong");
+  EXPECT_EQ(agents::DefaultTrainLearnerPreset("sert-dqn"), "strong-rollout");
+  EXPECT_EQ(agents::DefaultTrainLearnerPreset("madqn"), "strong-rollout");
+  EXPECT_EQ(agents::DefaultTrainLearnerPreset("qmix"), "strong");
+  EXPECT_EQ(agents::DefaultTrainLearnerPreset("vdn"), "strong");
   const RunConfig strong = PresetRunConfig("paper-small", "strong");
   EXPECT_EQ(strong.learner.observation, "window");
   EXPECT_TRUE(strong.learner.shared_network);

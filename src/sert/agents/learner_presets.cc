@@ -103,6 +103,10 @@ double_q = true
   return kPresets;
 }
 
+std::string_view DefaultTrainLearnerPreset(std::string_view algo) {
+  return algo == "qmix" || algo == "vdn" ? kDefaultLearnerPreset : "strong-rollout";
+}
+
 std::string LearnerPresetNames() {
   std::string known;
   for (const auto& p : LearnerPresets()) known += (known.empty() ? "" : ", ") + std::string(p.name);

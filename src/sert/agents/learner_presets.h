@@ -18,7 +18,8 @@
 //   strong-rollout  strong plus 1000 demonstration episodes of the rollout planner
 //          (planners/greedy_rollout.h; any grid), nine tenths of each batch, a constant
 //          margin, 20000 pre-training steps and one training step every 8 environment steps
-// `sert train` and `sert experiment run` apply kDefaultLearnerPreset when none is named;
+// `sert train` applies DefaultTrainLearnerPreset (strong-rollout; strong for qmix and vdn) and
+// `sert experiment run` kDefaultLearnerPreset (strong) when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
 #pragma once
 
@@ -45,8 +46,15 @@ std::string LearnerPresetNames();
 // The preset called `name`; InputError listing the known names otherwise.
 const LearnerPreset& FindLearnerPreset(std::string_view name);
 
-// The preset of `sert train` and `sert experiment run` when none is named.
+// The preset of `sert experiment run` when none is named: strong. The experiments compare
+// SERT-DQN with QMIX and VDN, whose joint loss has no primary term for demonstrations, so they
+// run every algorithm on the same settings, without demonstrations.
 inline constexpr std::string_view kDefaultLearnerPreset = "strong";
+
+// The preset of `sert train` when none is named: strong-rollout for learners with a primary
+// loss (sert-dqn, madqn), strong for the joint-loss ones (qmix, vdn), which cannot take
+// demonstrations. `sert train` prints the preset it applied.
+std::string_view DefaultTrainLearnerPreset(std::string_view algo);
 
 // Inserts the preset's keys into root's [learner] table where the table lacks them (creating
 // the table if needed). Throws InputError listing the known names for an unknown preset.
