@@ -1,6 +1,7 @@
 // The `sert` command line, run as a process: simulate's outputs, the one-line errors with
 // exit code 2 for bad input, `map show`, --help and --version.
 #include <gmock/gmock.h>
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/sert_process.h"
@@ -261,10 +263,21 @@ TEST_F(SertCli, TheCommittedModelsEvaluate) {
   ASSERT_EQ(Run("eval --run " + run + " --episodes 20 --seed 7 --out e"), 0) << err_;
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
   EXPECT_TRUE(fs::exists(dir_ / "e" / "metrics.csv"));
-  // models/paper-large: the same network after 100 episodes on 15 x 15 with 5 UAVs.
-  const std::string large = std::string(SERT_SOURCE_DIR) + "/models/paper-large";
+  // models/paper-large-strong: the same network after 100 episodes on 15 x 15 with 5 UAVs.
+  const std::string large = std::string(SERT_SOURCE_DIR) + "/models/paper-large-strong";
   ASSERT_EQ(Run("eval --run " + large + " --episodes 5 --seed 1 --out l"), 0) << err_;
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
+  // models/paper-large and models/paper-small-rollout: the default learner, strong-rollout
+  // (demonstrations of the rollout planner), flown with the loop guard as README shows.
+  for (const auto& [model, episodes, seed] :
+       {std::tuple{"paper-large", 5, 1}, std::tuple{"paper-small-rollout", 20, 7}}) {
+    const std::string dir = std::string(SERT_SOURCE_DIR) + "/models/" + model;
+    ASSERT_EQ(Run(fmt::format("eval --run {} --episodes {} --seed {} --loop-guard --out r-{}", dir,
+                              episodes, seed, model)),
+              0)
+        << err_;
+    EXPECT_THAT(out_, HasSubstr("success rate        100.0 %")) << model;
+  }
   // models/paper-small-exact: the strong-exact learner (demonstrations of optimal-online),
   // flown as its preset says, with the loop guard (its plain policy loops in 1 of 200
   // seed-4242 episodes: models/README.md).
