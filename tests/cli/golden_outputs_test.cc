@@ -90,11 +90,13 @@ TEST_F(GoldenOutputs, PlannerTracesMatchTheRecordedBytes) {
 TEST_F(GoldenOutputs, TrainingTwiceWithOneSeedGivesTheSameBytes) {
   // A short training on paper-small, and one under the scripted comm loss of paper-table2
   // (its windows end at step 12). Both over two episodes of at most 40 steps (the endurance can
-  // end them, so truncation is in it too), the first with the default learner and updates from
-  // step 16: about a third of the work of full-length episodes, which under ASan was 145 s of
-  // make test.
+  // end them, so truncation is in it too), the first with the default learner (strong-rollout)
+  // and updates from step 16, its demonstrations and pre-training cut to 2 episodes and 50
+  // steps: about a third of the work of full-length episodes, which under ASan was 145 s of
+  // make test (the preset's 1000 episodes and 20 000 steps are 340 s in release).
   for (const std::string args : {"--preset paper-small --episodes 2 --seed 2 "
-                                 "--set fleet.endurance_s=400 --set learner.learning_starts=16",
+                                 "--set fleet.endurance_s=400 --set learner.learning_starts=16 "
+                                 "--set learner.demo_episodes=2 --set learner.pretrain_steps=50",
                                  "--preset paper-table2 --learner-preset paper --episodes 2 "
                                  "--seed 3 --set fleet.endurance_s=400"}) {
     ASSERT_EQ(Run("train " + args + " --threads 1 --out a"), 0) << Stderr();
