@@ -15,6 +15,19 @@ namespace {
 constexpr auto kCovered = static_cast<uint8_t>(Cell::kCovered);
 constexpr auto kObstacle = static_cast<uint8_t>(Cell::kObstacle);
 constexpr int kNone = -1;
+
+// Whether a UAV moving from cell `here` into `q` breaks the environment's move rules
+// (coordination.h) against UAVs i < upto that moved from pos[i] to next[i] this step (kNone:
+// not flying, or no move): the same target, or a swap. A UAV that stays (the model only)
+// blocks nothing.
+bool BreaksMoveRules(const std::vector<int>& pos, const std::vector<int>& next, size_t upto,
+                     int here, int q) {
+  for (size_t i = 0; i < upto; ++i) {
+    if (pos[i] < 0 || next[i] == pos[i]) continue;
+    if (next[i] == q || (pos[i] == q && next[i] == here)) return true;
+  }
+  return false;
+}
 }  // namespace
 
 void GreedyRolloutPolicy::SetModel(int rows, int cols, const std::vector<uint8_t>& blocked,
@@ -36,7 +49,6 @@ void GreedyRolloutPolicy::SetModel(int rows, int cols, const std::vector<uint8_t
     first_.assign(static_cast<size_t>(cells), 0);
     queue_.assign(static_cast<size_t>(cells), 0);
     claimed_.assign(static_cast<size_t>(cells), 0);
-    taken_.assign(static_cast<size_t>(cells), 0);
   }
   blocked_ = blocked;
   limit_ = step_limit;
@@ -47,7 +59,6 @@ void GreedyRolloutPolicy::BaseStep(const State& s, const std::vector<int>& force
   const size_t n = s.pos.size();
   next.assign(n, kNone);
   std::fill(claimed_.begin(), claimed_.end(), uint8_t{0});
-  std::fill(taken_.begin(), taken_.end(), uint8_t{0});
   any_goal_ = false;
   for (size_t j = 0; j < n; ++j) {
     const int here = s.pos[j];
@@ -55,18 +66,8 @@ void GreedyRolloutPolicy::BaseStep(const State& s, const std::vector<int>& force
     if (forced[j] >= 0) {
       next[j] = forced[j];
       claimed_[static_cast<size_t>(forced[j])] = 1;
-      taken_[static_cast<size_t>(forced[j])] = 1;
       continue;
     }
-    // The environment's move rules for the first step (coordination.h): not onto the target
-    // of an earlier UAV, and no swap with one.
-    auto first_step_ok = [&](int q) {
-      if (taken_[static_cast<size_t>(q)]) return false;
-      for (size_t i = 0; i < j; ++i) {
-        if (s.pos[i] == q && next[i] == here) return false;
-      }
-      return true;
-    };
     // BFS over the unblocked cells for the nearest unclaimed uncovered cell, the most
     // enclosed among equally near ones, then the first reached.
     std::fill(dist_.begin(), dist_.end(), -1);
@@ -96,7 +97,7 @@ void GreedyRolloutPolicy::BaseStep(const State& s, const std::vector<int>& force
         if (q < 0 || blocked_[static_cast<size_t>(q)] || dist_[static_cast<size_t>(q)] >= 0) {
           continue;
         }
-        if (k == here && !first_step_ok(q)) continue;
+        if (k == here && BreaksMoveRules(s.pos, next, j, here, q)) continue;
         dist_[static_cast<size_t>(q)] = d + 1;
         first_[static_cast<size_t>(q)] = k == here ? q : first_[static_cast<size_t>(k)];
         queue_[static_cast<size_t>(tail++)] = q;
@@ -110,7 +111,6 @@ void GreedyRolloutPolicy::BaseStep(const State& s, const std::vector<int>& force
     next[j] = first_[static_cast<size_t>(best)];
     claimed_[static_cast<size_t>(best)] = 1;
     claimed_[static_cast<size_t>(next[j])] = 1;
-    taken_[static_cast<size_t>(next[j])] = 1;
   }
 }
 
@@ -185,14 +185,6 @@ void GreedyRolloutPolicy::Decide(const Env& env) {
   base_cost_ = joint_cost_ = Simulate(s, forced);
   std::vector<int> base;
   std::vector<int> chosen(static_cast<size_t>(n), kNone);  // the cells chosen so far
-  // Whether UAV i moving from `here` into `q` breaks the move rules against an earlier choice.
-  auto conflicts = [&](int i, int here, int q) {
-    for (int j = 0; j < i; ++j) {
-      const int c = chosen[static_cast<size_t>(j)];
-      if (c == q || (c == here && s.pos[static_cast<size_t>(j)] == q)) return true;
-    }
-    return false;
-  };
   for (int i = 0; i < n; ++i) {
     auto& costs = costs_[static_cast<size_t>(i)];
     for (Cost& c : costs) c.steps = -1;
@@ -206,7 +198,7 @@ void GreedyRolloutPolicy::Decide(const Env& env) {
     for (int m = 0; m < world::kNumMoves; ++m) {
       const int q = nbr_[static_cast<size_t>(here)][static_cast<size_t>(m)];
       if (q < 0 || blocked_[static_cast<size_t>(q)] || !(legal & (1u << m))) continue;
-      if (conflicts(i, here, q)) continue;
+      if (BreaksMoveRules(s.pos, chosen, static_cast<size_t>(i), here, q)) continue;
       std::vector<int> trial = forced;
       trial[static_cast<size_t>(i)] = q == base_cell ? kNone : q;
       costs[static_cast<size_t>(m)] = Simulate(s, trial);

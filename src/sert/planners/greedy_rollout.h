@@ -94,7 +94,6 @@ class GreedyRolloutPolicy : public world::Policy {
   // BFS scratch
   std::vector<int> dist_, first_, queue_;
   std::vector<uint8_t> claimed_;  // goals and next cells of earlier UAVs this step
-  std::vector<uint8_t> taken_;    // next cells of earlier UAVs this step
   bool any_goal_ = false;         // whether the last BaseStep found a cell to head for
   int left_ = 0;                  // uncovered unblocked cells in the simulation
   std::vector<int> next_, none_;
