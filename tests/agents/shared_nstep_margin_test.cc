@@ -153,15 +153,16 @@ TEST(SharedNStep, PrimaryAndIntermediateLossesAreTwoStepTargetsOfTheSharedNetwor
 }
 
 // DQfD's margin max_a [Q(s, a) + 0.8·(a ≠ a_E)] − Q(s, a_E) of every transition of the two
-// UAVs in groups [0, end), with the stored action as a_E and the stored legal moves: the
-// values a one-sample batch's margin loss can take.
+// UAVs in groups [0, end), with the demonstrated move (the stored action, or a planner's
+// label) as a_E and the stored legal moves: the values a one-sample batch's margin loss can
+// take.
 std::vector<double> MarginsOn(SharedNet& online, const replay::TransitionStore& s, int64_t end) {
   std::vector<double> margins;
   for (int64_t g = 0; g < end; ++g) {
     if (!s.IsTransitionGroup(g)) continue;
     for (int u = 0; u < 2; ++u) {
       const auto q = online.Q(StoredLocal(s, g, u), u);
-      const int expert = s.Action(g, u);
+      const int expert = s.ExpertAction(g, u);
       const uint8_t legal = s.LegalMask(g, u);
       float best = q[static_cast<size_t>(expert)];
       for (int a = 0; a < 4; ++a) {
@@ -239,6 +240,55 @@ TEST(SharedNStep, MarginLossOnTheLearnersOwnTransitionsThePlannerFlew) {
       EXPECT_EQ(got.margin_loss, 0.0);
     }
   }
+}
+
+TEST(SharedNStep, MarginLossOnThePlannersLabelsOfTheLearnersOwnTransitions) {
+  // learner.expert_labels: each transition keeps the planner's move beside the one flown (here
+  // the legal move after the flown one); the margin pulls toward the label, so a loss computed
+  // with the flown move as a_E would not match.
+  auto world = testing::MakeTestWorld(3, 3, 2);
+  world::Env env(world);
+  replay::TransitionStore store(3, 3, 2, 4000, world::ObsKind::kLocal);
+  Rng rng(9);
+  env.Reset(40);
+  int relabelled = 0;
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 2; ++i) {
+      store.Stage(env, i);
+      const world::Move flown = testing::RandomLegalMove(env, i, rng);
+      const uint8_t legal = env.LegalMask(i);
+      int label = static_cast<int>(flown);
+      for (int d = 1; d < 4; ++d) {
+        const int a = (static_cast<int>(flown) + d) % 4;
+        if ((legal >> a & 1) != 0) {
+          label = a;
+          break;
+        }
+      }
+      relabelled += label != static_cast<int>(flown) ? 1 : 0;
+      store.Label(i, static_cast<world::Move>(label));
+      env.Choose(i, flown);
+    }
+    env.Step();
+    store.Commit(env);
+  }
+  ASSERT_FALSE(env.done());
+  ASSERT_GT(relabelled, 0);
+  LearnerConfig cfg = SharedConfig();
+  cfg.n_step = 1;
+  cfg.demonstrations = "greedy";  // the planner whose moves label the transitions
+  cfg.margin = 0.8;
+  cfg.margin_weight = 1.0;
+  auto learner = MakeLearner(cfg, TinyReplay("shared_uniform"), *world, 3, 1);
+  const auto sizes = SharedSizes(cfg, 3, 3);
+  TempDir dir;
+  const std::string path = dir.Sub("m");
+  learner->SaveState(path);
+  const SafetensorsFile file = ReadSafetensors(path);
+  SharedNet online(file, path, false, sizes);
+  const std::vector<double> margins = MarginsOn(online, store, store.capacity_groups());
+  const TrainStats got = learner->TrainStep(store, env);
+  EXPECT_TRUE(MatchesOne(got.margin_loss, margins)) << got.margin_loss;
 }
 
 TEST(SharedNStep, SharedLearnerIsThreadInvariantAndRoundTripsItsState) {

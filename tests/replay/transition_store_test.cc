@@ -439,6 +439,7 @@ void ExpectSameStore(const TransitionStore& a, const TransitionStore& b) {
       EXPECT_EQ(a.Reward(g, u), b.Reward(g, u));
       EXPECT_EQ(a.LegalMask(g, u), b.LegalMask(g, u));
       EXPECT_EQ(a.Expert(g, u), b.Expert(g, u));
+      EXPECT_EQ(a.ExpertAction(g, u), b.ExpertAction(g, u));
       EXPECT_EQ(StoredLocal(a, g, u), StoredLocal(b, g, u));
     }
   }
@@ -467,6 +468,61 @@ TEST(TransitionStoreTest, ExpertMarksFlagOneUavsTransitionAndSurviveACheckpoint)
     EXPECT_EQ(store.Expert(groups[t], 0), t % 2 == 0) << t;
     EXPECT_EQ(store.Expert(groups[t], 1), t % 2 == 1) << t;
   }
+  std::vector<uint8_t> saved;
+  store.Save(saved);
+  TransitionStore loaded(5, 5, 2, 2 * 200, world::ObsKind::kLocal);
+  loaded.Load(saved.data(), saved.size(), "ckpt/replay.bin");
+  ExpectSameStore(store, loaded);
+}
+
+TEST(TransitionStoreTest, LabelsKeepThePlannersMoveBesideTheMoveFlown) {
+  // learner.expert_labels: UAV 0 is labelled with each of the four moves in turn, whatever it
+  // flies; UAV 1 flies the planner's move on odd steps (MarkExpert) and is unlabelled on even
+  // ones. The legal mask and the action flown read back unchanged.
+  auto world = MakeTestWorld(5, 5, 2);
+  Env env(world);
+  env.Reset(6);
+  TransitionStore store(5, 5, 2, 2 * 200, world::ObsKind::kLocal);
+  Rng rng(8);
+  struct Step {
+    int64_t group;
+    int flown0, label0, flown1;
+    uint8_t legal0;
+  };
+  std::vector<Step> steps;
+  for (int t = 0; t < 12 && !env.done(); ++t) {
+    Step st{};
+    store.Stage(env, 0);
+    st.label0 = t % 4;
+    store.Label(0, static_cast<world::Move>(st.label0));
+    st.legal0 = env.LegalMask(0);
+    const world::Move m0 = RandomLegalMove(env, 0, rng);
+    st.flown0 = static_cast<int>(m0);
+    env.Choose(0, m0);
+    store.Stage(env, 1);
+    if (t % 2 == 1) store.MarkExpert(1);
+    const world::Move m1 = RandomLegalMove(env, 1, rng);
+    st.flown1 = static_cast<int>(m1);
+    env.Choose(1, m1);
+    env.Step();
+    store.Commit(env);
+    st.group = store.newest_group();
+    steps.push_back(st);
+  }
+  ASSERT_GE(steps.size(), 8u);
+  int differs = 0;
+  for (size_t t = 0; t < steps.size(); ++t) {
+    const Step& st = steps[t];
+    EXPECT_TRUE(store.Expert(st.group, 0)) << t;
+    EXPECT_EQ(store.Action(st.group, 0), st.flown0) << t;
+    EXPECT_EQ(store.ExpertAction(st.group, 0), st.label0) << t;
+    EXPECT_EQ(store.LegalMask(st.group, 0), st.legal0) << t;
+    differs += st.flown0 != st.label0 ? 1 : 0;
+    EXPECT_EQ(store.Expert(st.group, 1), t % 2 == 1) << t;
+    EXPECT_EQ(store.Action(st.group, 1), st.flown1) << t;
+    EXPECT_EQ(store.ExpertAction(st.group, 1), st.flown1) << t;  // flown = demonstrated
+  }
+  EXPECT_GT(differs, 0) << "no label differs from the move flown";
   std::vector<uint8_t> saved;
   store.Save(saved);
   TransitionStore loaded(5, 5, 2, 2 * 200, world::ObsKind::kLocal);

@@ -92,6 +92,13 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
   EXPECT_TRUE(has(ReadError("demonstrations = \"greedy+boustrophedon\"\nexpert_mix = 0.5"),
                   "not \"greedy+boustrophedon\""));
   EXPECT_NE(ReadError("demonstrations = \"greedy\"\nexpert_mix = 1.5"), "");
+  EXPECT_EQ(ReadError("demonstrations = \"rollout\"\nexpert_labels = true"), "");
+  EXPECT_TRUE(has(ReadError("expert_labels = true"),
+                  "learner.expert_labels = true needs one demonstrating planner"));
+  EXPECT_TRUE(has(ReadError("demonstrations = \"greedy+boustrophedon\"\nexpert_labels = true"),
+                  "not \"greedy+boustrophedon\""));
+  EXPECT_TRUE(has(ReadError("demonstrations = \"greedy\"\nexpert_labels = true\nmargin_weight = 0"),
+                  "learner.margin_weight must be positive"));
   EXPECT_TRUE(has(ReadError("", "sampler = \"shared_uniform\"\nsimilarity_td = \"stored\""),
                   "replay.similarity_td"));
   EXPECT_TRUE(has(ReadError("algo = \"madqn\"", "sampler = \"prioritized\""), "replay.sampler"));

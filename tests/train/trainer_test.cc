@@ -13,6 +13,7 @@
 #include "sert/core/error.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
+#include "sert/replay/transition_store.h"
 #include "sert/core/safetensors.h"
 #include "sert/world/world.h"
 #include "train_test_util.h"
@@ -247,6 +248,48 @@ TEST(TrainerTest, WithTheWholeMixThePlannerFliesEveryTrainingEpisode) {
   }
 }
 
+TEST(TrainerTest, WithExpertLabelsEveryStepTheLearnerFliesKeepsThePlannersMove) {
+  // expert_labels: the learner flies (its ε-greedy moves), and every alive UAV-step in the
+  // replay's ring is labelled with greedy's move there, which the learner's exploration
+  // often does not fly.
+  TempDir tmp;
+  RunConfig cfg = TinyRun();
+  cfg.learner.demonstrations = "greedy";
+  cfg.learner.demo_episodes = 1;
+  cfg.learner.expert_labels = true;
+  const std::string run = tmp.Sub("run");
+  ASSERT_FALSE(Train(cfg, "", run, Quiet(2)).finished);  // stopped with a checkpoint
+  const std::string replay = Slurp(fs::path(run) / "checkpoint" / "replay.bin");
+  auto world = world::World::Make(cfg.scenario);
+  replay::TransitionStore store(world->rows(), world->cols(), world->num_uavs(),
+                                cfg.replay.capacity, world::ObsKind::kLocal);
+  store.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(), "replay.bin");
+  int labelled = 0, differ = 0;
+  for (int64_t g = store.ring_begin(); g < store.capacity_groups(); ++g) {
+    if (!store.IsTransitionGroup(g)) continue;
+    for (int u = 0; u < store.uavs(); ++u) {
+      if (!store.Alive(g, u)) continue;
+      EXPECT_TRUE(store.Expert(g, u)) << "group " << g << " UAV " << u;
+      EXPECT_NE(store.LegalMask(g, u) >> store.ExpertAction(g, u) & 1, 0);
+      ++labelled;
+      differ += store.ExpertAction(g, u) != store.Action(g, u) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(labelled, 20);
+  EXPECT_GT(differ, 0) << "the learner flew every label";
+  // Without the key nothing in the ring is labelled.
+  cfg.learner.expert_labels = false;
+  const std::string plain = tmp.Sub("plain");
+  ASSERT_FALSE(Train(cfg, "", plain, Quiet(2)).finished);
+  const std::string plain_replay = Slurp(fs::path(plain) / "checkpoint" / "replay.bin");
+  store.Load(reinterpret_cast<const uint8_t*>(plain_replay.data()), plain_replay.size(),
+             "replay.bin");
+  for (int64_t g = store.ring_begin(); g < store.capacity_groups(); ++g) {
+    if (!store.IsTransitionGroup(g)) continue;
+    for (int u = 0; u < store.uavs(); ++u) EXPECT_FALSE(store.Expert(g, u));
+  }
+}
+
 TEST(TrainerTest, ResumeWithoutARunIsAnInputError) {
   TempDir tmp;
   // Not a run directory at all.
@@ -350,6 +393,17 @@ TEST(ResumeTest, ExpertMixedTrainingIsExactOnResume) {
   cfg.learner.demo_episodes = 2;
   cfg.learner.expert_mix = 0.5;
   cfg.learner.expert_mix_steps = 60;
+  ExpectResumeIsExact(cfg, {3});
+}
+
+TEST(ResumeTest, ExpertLabelledTrainingIsExactOnResume) {
+  // learner.expert_labels: the greedy planner labels every UAV-step (its back-offs draw from
+  // each episode's seed), beside expert_mix's flown steps.
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.learner.demonstrations = "greedy";
+  cfg.learner.demo_episodes = 2;
+  cfg.learner.expert_labels = true;
+  cfg.learner.expert_mix = 0.25;
   ExpectResumeIsExact(cfg, {3});
 }
 

@@ -38,6 +38,11 @@
 //                           given the large-margin loss like a demonstration: labels on the
 //                           states the learner reaches (DAgger, Ross et al. 2011); decays
 //                           linearly to 0 over expert_mix_steps env steps (0 = constant)
+//   expert_labels = false   the (single) demonstrating planner labels every UAV-step the
+//                           learner flies with its own move at that state, kept beside the
+//                           learner's move and given the large-margin loss: DAgger's labels
+//                           on the learner's own states (Ross et al. 2011), where expert_mix
+//                           labels only the states the planner flies from
 //   safe_moves = false      actions (and the bootstrap max) only over the moves the UAV does
 //                           not know to be blocked (world::SafeMoves): no deadlock of two UAVs
 //                           that pick the same cell step after step
@@ -99,6 +104,7 @@ struct LearnerConfig {
   int pretrain_steps = 0;
   double expert_mix = 0;
   int64_t expert_mix_steps = 0;
+  bool expert_labels = false;
   bool safe_moves = false;
 
   template <class V>
@@ -176,6 +182,9 @@ struct LearnerConfig {
     v.Optional("expert_mix_steps", expert_mix_steps, int64_t{0},
                "environment steps over which expert_mix decays linearly to 0 (0: constant)",
                Range{0, 1e12});
+    v.Optional("expert_labels", expert_labels, false,
+               "the demonstrating planner labels every UAV-step the learner flies with its own "
+               "move there, given the large-margin loss (DAgger)");
     v.Field("safe_moves", safe_moves,
             "act and bootstrap only over moves the UAV does not know to be blocked (a known "
             "obstacle, an earlier UAV's target, a swap), as the planners do");

@@ -54,7 +54,8 @@ void UpdatePrimary(PrimaryNetworks& nets, int k, NetBatch& b, const replay::Tran
               step);
   nn::ScatterActions(b.grad, b.actions, b.dq);
   // DQfD's large-margin loss on the demonstrated samples, and on the learner's own
-  // transitions that the demonstrating planner flew (learner.expert_mix).
+  // transitions that the demonstrating planner flew (learner.expert_mix) or labelled
+  // (learner.expert_labels: the label is the planner's move, not the one flown).
   b.margin_loss = 0;
   if (t.margin_weight > 0) {
     const float scale = t.margin_weight / static_cast<float>(batch);
@@ -63,7 +64,7 @@ void UpdatePrimary(PrimaryNetworks& nets, int k, NetBatch& b, const replay::Tran
     for (int c = 0; c < batch; ++c) {
       const Sample& s = b.samples[static_cast<size_t>(c)];
       if (!s.demo && !store.Expert(s.id.group, s.id.uav)) continue;
-      const int expert = b.actions[static_cast<size_t>(c)];
+      const int expert = store.ExpertAction(s.id.group, s.id.uav);
       const uint8_t legal = nets.Mask(store, s.id.group, s.id.uav);
       int best = -1;
       float best_v = 0;

@@ -36,6 +36,9 @@ constexpr uint32_t kFormatVersion = 2;  // 2: the demonstration prefix
 int PosOffset(int cells) { return cells; }
 int TargetOffset(int cells, int uavs) { return cells + 2 * uavs; }
 int StepOffset(int cells, int uavs) { return cells + 4 * uavs; }
+// The action byte: the move flown (bits 0-1), an expert label's offset from it (bits 2-3),
+// the legal-move mask (bits 4-7).
+static_assert(world::kNumMoves == 4, "the action byte holds a move in 2 bits");
 int ActionOffset(int cells, int uavs) { return cells + 4 * uavs + 2; }
 int FlagsOffset(int cells, int uavs) { return cells + 4 * uavs + 3; }
 int RewardOffset(int cells, int uavs) { return cells + 4 * uavs + 4; }
@@ -236,7 +239,11 @@ void TransitionStore::Commit(const Env& env) {
     }
     const bool was_alive = (rec[slot.flags] & kAlive) != 0;
     const int action = s.acted ? static_cast<int>(s.action) : 0;
-    rec[slot.action] = static_cast<uint8_t>((rec[slot.action] & 0xf0) | action);
+    // Staged by Label: bit 2 set, bits 0-1 the planner's move; committed as its offset from
+    // the action flown (bits 2-3), so that offset 0 reads as the action itself.
+    const uint8_t staged_byte = rec[slot.action];
+    const int offset = (staged_byte & 4) != 0 ? ((staged_byte & 3) - action) & 3 : 0;
+    rec[slot.action] = static_cast<uint8_t>((staged_byte & 0xf0) | offset << 2 | action);
     uint8_t flags = rec[slot.flags];
     if (env.terminal()) flags |= kTerminal;
     if (env.done()) flags |= kLast;
@@ -253,6 +260,14 @@ void TransitionStore::Commit(const Env& env) {
 void TransitionStore::MarkExpert(int uav) {
   SERT_CHECK(uav >= 0 && uav < uavs_ && staged_[static_cast<size_t>(uav)] != 0);
   staging_[static_cast<size_t>(uav * record_bytes_ + FlagsOffset(cells_, uavs_))] |= kExpert;
+}
+
+void TransitionStore::Label(int uav, world::Move expert) {
+  SERT_CHECK(uav >= 0 && uav < uavs_ && staged_[static_cast<size_t>(uav)] != 0);
+  uint8_t* rec = &staging_[static_cast<size_t>(uav * record_bytes_)];
+  rec[FlagsOffset(cells_, uavs_)] |= kExpert;
+  uint8_t& action = rec[ActionOffset(cells_, uavs_)];
+  action = static_cast<uint8_t>((action & 0xf0) | 4 | static_cast<int>(expert));
 }
 
 void TransitionStore::WriteFinalGroup(const Env& env) {
@@ -446,7 +461,12 @@ bool TransitionStore::Alive(int64_t group, int uav) const {
 }
 
 int TransitionStore::Action(int64_t group, int uav) const {
-  return Record(group, uav)[ActionOffset(cells_, uavs_)] & 0x0f;
+  return Record(group, uav)[ActionOffset(cells_, uavs_)] & 3;
+}
+
+int TransitionStore::ExpertAction(int64_t group, int uav) const {
+  const uint8_t byte = Record(group, uav)[ActionOffset(cells_, uavs_)];
+  return ((byte & 3) + (byte >> 2 & 3)) & 3;
 }
 
 bool TransitionStore::Expert(int64_t group, int uav) const {

@@ -42,7 +42,9 @@ enum SnapshotFlags : uint8_t {
   kFinal = 16,     // a next-only group after an episode's last step: never a transition
   kFailed = 32,    // the UAV failed during this step: its own transition has no bootstrap
   kDemo = 64,      // a demonstration (the pinned prefix)
-  kExpert = 128,   // the UAV flew the demonstrating planner's move (learner.expert_mix)
+  kExpert = 128,   // labelled by the demonstrating planner: it flew the planner's move
+                   // (learner.expert_mix), or the planner's move is stored beside the
+                   // learner's (learner.expert_labels; see ExpertAction)
 };
 
 // An n-step return (NStep): ret = Σ_{k<m} γ^k r_{t+k} over the m ≤ n steps taken, the state
@@ -78,6 +80,10 @@ class TransitionStore {
   // Marks UAV `uav`'s staged transition as flown by the demonstrating planner (DAgger-style
   // labels, learner.expert_mix): between its Stage and the Commit.
   void MarkExpert(int uav);
+  // Labels UAV `uav`'s staged transition with the demonstrating planner's move at that state,
+  // whatever move the UAV flies (DAgger's labels on the learner's own states,
+  // learner.expert_labels): between its Stage and the Commit.
+  void Label(int uav, world::Move expert);
 
   // ---- reading (samplers, learners) ----
   int uavs() const { return uavs_; }
@@ -122,7 +128,11 @@ class TransitionStore {
   NStepReturn NStepJoint(int64_t group, int n, float gamma) const;
   bool Alive(int64_t group, int uav) const;
   int Action(int64_t group, int uav) const;
-  bool Expert(int64_t group, int uav) const;  // MarkExpert'ed: its action is the planner's
+  bool Expert(int64_t group, int uav) const;  // MarkExpert'ed or Label'ed
+  // The demonstrated move of an Expert transition: its own action, or the Label'ed move.
+  // The action byte keeps the label as its offset from the action (bits 2-3), so that a
+  // MarkExpert'ed or demonstrated transition, and any written before labels, reads offset 0.
+  int ExpertAction(int64_t group, int uav) const;
   float Reward(int64_t group, int uav) const;
   float JointReward(int64_t group) const;  // sum over alive UAVs
   bool Terminal(int64_t group) const;      // no bootstrap

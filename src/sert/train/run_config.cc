@@ -27,9 +27,21 @@ void RunConfig::Validate(const std::string& source) const {
   if (l.expert_mix > 0 && agents::DemonstrationPlanners(l).size() != 1) {
     fail(fmt::format(
         "learner.expert_mix = {} needs one demonstrating planner to fly the mixed steps: "
-        "learner.demonstrations must be greedy, boustrophedon, optimal or optimal-online, not "
-        "\"{}\"",
+        "learner.demonstrations must be greedy, boustrophedon, optimal, optimal-online or "
+        "rollout, not \"{}\"",
         l.expert_mix, l.demonstrations));
+  }
+  if (l.expert_labels && agents::DemonstrationPlanners(l).size() != 1) {
+    fail(fmt::format(
+        "learner.expert_labels = true needs one demonstrating planner to label the learner's "
+        "steps: learner.demonstrations must be greedy, boustrophedon, optimal, optimal-online "
+        "or rollout, not \"{}\"",
+        l.demonstrations));
+  }
+  if (l.expert_labels && l.margin_weight == 0) {
+    fail(
+        "learner.expert_labels = true needs the large-margin loss that learns from the labels: "
+        "learner.margin_weight must be positive (it is 0)");
   }
   if (r.similarity_td == "stored" && r.sampler != "similarity") {
     fail(

@@ -108,8 +108,9 @@ class Loop {
         store_(world_->rows(), world_->cols(), world_->num_uavs(), cfg_.replay.capacity,
                learner_->obs_kind(), learner_->obs_frame()),
         act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {
-    // learner.expert_mix: the demonstrating planner flies that share of the UAV-steps.
-    if (cfg_.learner.expert_mix > 0) {
+    // learner.expert_mix: the demonstrating planner flies that share of the UAV-steps;
+    // learner.expert_labels: it labels every UAV-step with its move there.
+    if (cfg_.learner.expert_mix > 0 || cfg_.learner.expert_labels) {
       teacher_ =
           planners::MakePlanner(agents::DemonstrationPlanners(cfg_.learner).front(), *world_);
     }
@@ -197,8 +198,18 @@ class Loop {
           for (int i = 0; i < env_.num_uavs(); ++i) {
             if (!env_.alive(i)) continue;
             store_.Stage(env_, i);
+            // The planner is asked at most once per UAV-step (its back-offs draw from its
+            // own stream), before the UAV chooses, so that it sees what the UAV sees.
+            world::Move taught{};
+            int asked = -1;  // -1: not asked, 0: no legal move, 1: `taught`
+            auto teach = [&] {
+              if (asked < 0) asked = TeacherMove(i, taught) ? 1 : 0;
+              return asked == 1;
+            };
+            if (lc.expert_labels && teach()) store_.Label(i, taught);
             world::Move move{};
-            if (mix > 0 && mix_rng.Uniform() < mix && TeacherMove(i, move)) {
+            if (mix > 0 && mix_rng.Uniform() < mix && teach()) {
+              move = taught;
               store_.MarkExpert(i);
             } else {
               move = learner_->Act(env_, i, epsilon, act_rng_);
@@ -356,7 +367,8 @@ class Loop {
   std::unique_ptr<agents::Learner> learner_;
   replay::TransitionStore store_;
   Rng act_rng_;
-  std::unique_ptr<world::Policy> teacher_;  // learner.expert_mix > 0: the demonstrating planner
+  // expert_mix > 0 or expert_labels: the demonstrating planner.
+  std::unique_ptr<world::Policy> teacher_;
   MidMissionStart midmission_;
   LoopState loop_;
   int checkpoint_episode_ = 0;  // episodes in the checkpoint on disk (0: none yet)
