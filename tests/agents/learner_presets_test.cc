@@ -98,6 +98,26 @@ TEST(LearnerPresets, StrongRolloutIsStrongPlusRolloutDemonstrationsAndSparserUpd
   ExpectStrongBesidesTheDemonstrationKeys(strong, rollout);
 }
 
+TEST(LearnerPresets, StrongDaggerIsStrongRolloutPlusLabelsOnHalfOfEachBatch) {
+  toml::table a;
+  ApplyLearnerPreset(a, "strong-rollout");
+  toml::table b;
+  ApplyLearnerPreset(b, "strong-dagger");
+  LearnerConfig rollout = Read(a);
+  const LearnerConfig dagger = Read(b);
+  EXPECT_TRUE(dagger.expert_labels);
+  EXPECT_FALSE(rollout.expert_labels);
+  EXPECT_DOUBLE_EQ(dagger.demo_fraction, 0.5);
+  rollout.expert_labels = true;
+  rollout.demo_fraction = dagger.demo_fraction;
+  ExpectStrongBesidesTheDemonstrationKeys(rollout, dagger);
+  EXPECT_EQ(dagger.demonstrations, rollout.demonstrations);
+  EXPECT_EQ(dagger.demo_episodes, rollout.demo_episodes);
+  EXPECT_EQ(dagger.pretrain_steps, rollout.pretrain_steps);
+  EXPECT_EQ(dagger.train_every, rollout.train_every);
+  EXPECT_EQ(dagger.margin_decay_steps, rollout.margin_decay_steps);
+}
+
 TEST(LearnerPresets, TheConfigsOwnKeysWin) {
   toml::table t = config::ParseToml("[learner]\ntau = 0.25\nalgo = \"qmix\"\n", "test");
   ApplyLearnerPreset(t, "tuned");

@@ -60,6 +60,19 @@ pretrain_steps = 20000
 train_every = 8
 )";
 
+// strong-rollout plus the rollout planner's labels on every UAV-step the learner flies
+// (learner.expert_labels, DAgger), with half of each batch from the demonstrations and half
+// from the labelled steps (docs/results/learning-strong "DAgger labels").
+constexpr std::string_view kDaggerKeys = R"(
+demonstrations = "rollout"
+demo_episodes = 1000
+demo_fraction = 0.5
+margin_decay_steps = 0
+pretrain_steps = 20000
+train_every = 8
+expert_labels = true
+)";
+
 }  // namespace
 
 const std::vector<LearnerPreset>& LearnerPresets() {
@@ -67,6 +80,7 @@ const std::vector<LearnerPreset>& LearnerPresets() {
   static const std::string strong_exact = std::string(kStrongKeys) + std::string(kExactDemoKeys);
   static const std::string strong_rollout =
       std::string(kStrongKeys) + std::string(kRolloutDemoKeys);
+  static const std::string strong_dagger = std::string(kStrongKeys) + std::string(kDaggerKeys);
   static const std::vector<LearnerPreset> kPresets = {
       {"paper", "paper Table 1 / DESIGN.md 4 exactly (the defaults)", ""},
       {"tuned",
@@ -99,6 +113,10 @@ double_q = true
        "tenths of each batch, a constant large-margin loss, 20000 pre-training steps and a "
        "training step every 8 environment steps",
        strong_rollout},
+      {"strong-dagger",
+       "strong-rollout, plus the rollout planner's label on every step the learner flies "
+       "(DAgger), with half of each batch from the demonstrations",
+       strong_dagger},
   };
   return kPresets;
 }

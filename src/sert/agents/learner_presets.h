@@ -18,6 +18,9 @@
 //   strong-rollout  strong plus 1000 demonstration episodes of the rollout planner
 //          (planners/greedy_rollout.h; any grid), nine tenths of each batch, a constant
 //          margin, 20000 pre-training steps and one training step every 8 environment steps
+//   strong-dagger  strong-rollout plus the rollout planner's label on every UAV-step the
+//          learner flies (learner.expert_labels, DAgger), given the large-margin loss, with
+//          half of each batch from the demonstrations instead of nine tenths
 // `sert train` applies DefaultTrainLearnerPreset (strong-rollout; strong for qmix and vdn) and
 // `sert experiment run` kDefaultLearnerPreset (strong) when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
@@ -39,8 +42,8 @@ struct LearnerPreset {
 
 const std::vector<LearnerPreset>& LearnerPresets();
 
-// "paper, tuned, strong, strong-demos, strong-exact, strong-rollout": the names, for help texts and
-// messages.
+// "paper, tuned, strong, strong-demos, strong-exact, strong-rollout, strong-dagger": the names,
+// for help texts and messages.
 std::string LearnerPresetNames();
 
 // The preset called `name`; InputError listing the known names otherwise.
