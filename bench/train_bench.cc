@@ -7,8 +7,10 @@
 // `tuned` the preset of the committed paper-figure results, `strong` the default learner of
 // `sert train` (README "Learning"), `strong-rollout` with 100 of its rollout demonstration
 // episodes pinned (a run pins 1000) and a training step every 8 env steps (the time per
-// iteration is then the mean over the steps with and without one). The counters break one step
-// down, in ms of wall time: act (every UAV's ε-greedy choice), env (step and replay commit), sample
+// iteration is then the mean over the steps with and without one), `strong-dagger` as
+// `strong-rollout` plus the rollout planner's label on every UAV-step (learner.expert_labels).
+// The counters break one step down, in ms of wall time: teacher (the labelling planner's
+// moves), act (every UAV's ε-greedy choice), env (step and replay commit), sample
 // (batches with the similarity sampler's TD scoring), targets (bootstrap values, v_int), updates
 // (primaries and mixer), sync (soft target updates); and cpu_ms, the process CPU time per step.
 //
@@ -23,7 +25,9 @@
 #include <string>
 
 #include "sert/agents/learner.h"
+#include "sert/agents/learner_config.h"
 #include "sert/core/malloc_tuning.h"
+#include "sert/planners/planner.h"
 #include "sert/replay/transition_store.h"
 #include "sert/train/demonstrations.h"
 #include "sert/train/run_config.h"
@@ -49,14 +53,30 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
                                 cfg.replay.capacity, learner->obs_kind(), learner->obs_frame());
   Rng rng(2);
   uint64_t episode = 0;
+  // learner.expert_labels: the planner labels every UAV-step, as in the trainer.
+  std::unique_ptr<world::Policy> teacher;
+  if (cfg.learner.expert_labels) {
+    teacher = planners::MakePlanner(agents::DemonstrationPlanners(cfg.learner).front(), *world);
+  }
+  auto reset = [&](uint64_t seed) {
+    env.Reset(seed);
+    if (teacher) teacher->BeginEpisode(env, seed);
+  };
+  auto label = [&](int i) {
+    if (!teacher) return;
+    const world::Move m = teacher->Act(env, i);
+    if ((env.LegalMask(i) >> static_cast<int>(m) & 1) != 0) store.Label(i, m);
+  };
   auto env_step = [&](double epsilon, bool train) {
-    if (env.done()) env.Reset(100 + episode++);
+    if (env.done()) reset(100 + episode++);
     for (int i = 0; i < env.num_uavs(); ++i) {
       if (!env.alive(i)) continue;
       store.Stage(env, i);
+      label(i);
       env.Choose(i, learner->Act(env, i, epsilon, rng));
     }
     env.Step();
+    if (teacher) teacher->EndStep(env);
     store.Commit(env);
     if (train) learner->TrainStep(store, env);
   };
@@ -67,7 +87,7 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
     demo.demo_episodes = std::min(demo.demo_episodes, 100);
     train::RecordDemonstrations(demo, world, 1, store);
   }
-  env.Reset(99);
+  reset(99);
   // A replay of a few thousand random steps, and a warm-up of training steps, so that
   // buffers are sized and pages touched before timing.
   for (int s = 0; s < 5000; ++s) env_step(1.0, false);
@@ -76,21 +96,25 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
   auto since = [](Clock::time_point t) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
   };
-  double act_ms = 0, env_ms = 0;
+  double teacher_ms = 0, act_ms = 0, env_ms = 0;
   const agents::PhaseTimes before = learner->phase_times();
   const std::clock_t cpu0 = std::clock();
   int64_t steps = 0;
   for (auto _ : state) {
-    if (env.done()) env.Reset(100 + episode++);
-    auto t = Clock::now();
+    if (env.done()) reset(100 + episode++);
     for (int i = 0; i < env.num_uavs(); ++i) {
       if (!env.alive(i)) continue;
       store.Stage(env, i);
+      auto t = Clock::now();
+      label(i);
+      teacher_ms += since(t);
+      t = Clock::now();
       env.Choose(i, learner->Act(env, i, 0.1, rng));
+      act_ms += since(t);
     }
-    act_ms += since(t);
-    t = Clock::now();
+    auto t = Clock::now();
     env.Step();
+    if (teacher) teacher->EndStep(env);
     store.Commit(env);
     env_ms += since(t);
     // A training step every learner.train_every env steps, as in the trainer.
@@ -100,6 +124,7 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
   const agents::PhaseTimes after = learner->phase_times();
   const double per = steps > 0 ? 1.0 / static_cast<double>(steps) : 0.0;
   state.counters["uavs"] = world->num_uavs();
+  state.counters["teacher_ms"] = teacher_ms * per;
   state.counters["act_ms"] = act_ms * per;
   state.counters["env_ms"] = env_ms * per;
   state.counters["sample_ms"] = 1000 * (after.sample_s - before.sample_s) * per;
@@ -137,6 +162,12 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_rollout, "paper-small",
     ->ArgName("threads")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_dagger, "paper-small", "strong-dagger")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_paper, "paper-large", "paper")
     ->Arg(1)
     ->Arg(2)
@@ -156,6 +187,12 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong, "paper-large", "stro
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_rollout, "paper-large", "strong-rollout")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_dagger, "paper-large", "strong-dagger")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")

@@ -122,7 +122,7 @@ double_q = true
 }
 
 std::string_view DefaultTrainLearnerPreset(std::string_view algo) {
-  return algo == "qmix" || algo == "vdn" ? kDefaultLearnerPreset : "strong-rollout";
+  return algo == "qmix" || algo == "vdn" ? kDefaultLearnerPreset : "strong-dagger";
 }
 
 std::string LearnerPresetNames() {

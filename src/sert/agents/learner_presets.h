@@ -21,7 +21,7 @@
 //   strong-dagger  strong-rollout plus the rollout planner's label on every UAV-step the
 //          learner flies (learner.expert_labels, DAgger), given the large-margin loss, with
 //          half of each batch from the demonstrations instead of nine tenths
-// `sert train` applies DefaultTrainLearnerPreset (strong-rollout; strong for qmix and vdn) and
+// `sert train` applies DefaultTrainLearnerPreset (strong-dagger; strong for qmix and vdn) and
 // `sert experiment run` kDefaultLearnerPreset (strong) when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
 #pragma once
@@ -54,7 +54,7 @@ const LearnerPreset& FindLearnerPreset(std::string_view name);
 // run every algorithm on the same settings, without demonstrations.
 inline constexpr std::string_view kDefaultLearnerPreset = "strong";
 
-// The preset of `sert train` when none is named: strong-rollout for learners with a primary
+// The preset of `sert train` when none is named: strong-dagger for learners with a primary
 // loss (sert-dqn, madqn), strong for the joint-loss ones (qmix, vdn), which cannot take
 // demonstrations. `sert train` prints the preset it applied.
 std::string_view DefaultTrainLearnerPreset(std::string_view algo);
