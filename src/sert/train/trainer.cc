@@ -200,15 +200,12 @@ class Loop {
             store_.Stage(env_, i);
             // The planner is asked at most once per UAV-step (its back-offs draw from its
             // own stream), before the UAV chooses, so that it sees what the UAV sees.
+            const bool mixed = mix > 0 && mix_rng.Uniform() < mix;
             world::Move taught{};
-            int asked = -1;  // -1: not asked, 0: no legal move, 1: `taught`
-            auto teach = [&] {
-              if (asked < 0) asked = TeacherMove(i, taught) ? 1 : 0;
-              return asked == 1;
-            };
-            if (lc.expert_labels && teach()) store_.Label(i, taught);
+            const bool taught_ok = (lc.expert_labels || mixed) && TeacherMove(i, taught);
+            if (lc.expert_labels && taught_ok) store_.Label(i, taught);
             world::Move move{};
-            if (mix > 0 && mix_rng.Uniform() < mix && teach()) {
+            if (mixed && taught_ok) {
               move = taught;
               store_.MarkExpert(i);
             } else {
