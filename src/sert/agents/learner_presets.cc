@@ -48,28 +48,28 @@ pretrain_steps = 20000
 )";
 
 // strong plus demonstrations of the multi-agent rollout over greedy (planners/greedy_rollout.h),
-// which works on any grid (paper-large: 488 s against greedy's 566 s), nine tenths of each
-// batch, a constant margin, 20000 pre-training steps and a training step every 8 env steps
-// (docs/results/learning-strong "Rollout demonstrations").
+// which works on any grid (paper-large: 488 s against greedy's 566 s), a constant margin,
+// 20000 pre-training steps and a training step every 8 env steps (docs/results/learning-strong
+// "`strong-rollout`"); each preset below adds its share of each batch from them.
 constexpr std::string_view kRolloutDemoKeys = R"(
 demonstrations = "rollout"
 demo_episodes = 1000
-demo_fraction = 0.9
 margin_decay_steps = 0
 pretrain_steps = 20000
 train_every = 8
 )";
 
-// strong-rollout plus the rollout planner's labels on every UAV-step the learner flies
-// (learner.expert_labels, DAgger), with half of each batch from the demonstrations and half
-// from the labelled steps (docs/results/learning-strong "DAgger labels").
+// strong-rollout: nine tenths of each batch from the demonstrations.
+constexpr std::string_view kRolloutOnlyKeys = R"(
+demo_fraction = 0.9
+)";
+
+// strong-dagger: strong-rollout plus the rollout planner's labels on every UAV-step the learner
+// flies (learner.expert_labels, DAgger), with half of each batch from the demonstrations and
+// half from the labelled steps (docs/results/learning-strong "The default learner,
+// `strong-dagger`").
 constexpr std::string_view kDaggerKeys = R"(
-demonstrations = "rollout"
-demo_episodes = 1000
 demo_fraction = 0.5
-margin_decay_steps = 0
-pretrain_steps = 20000
-train_every = 8
 expert_labels = true
 )";
 
@@ -79,8 +79,9 @@ const std::vector<LearnerPreset>& LearnerPresets() {
   static const std::string strong_demos = std::string(kStrongKeys) + std::string(kDemoKeys);
   static const std::string strong_exact = std::string(kStrongKeys) + std::string(kExactDemoKeys);
   static const std::string strong_rollout =
-      std::string(kStrongKeys) + std::string(kRolloutDemoKeys);
-  static const std::string strong_dagger = std::string(kStrongKeys) + std::string(kDaggerKeys);
+      std::string(kStrongKeys) + std::string(kRolloutDemoKeys) + std::string(kRolloutOnlyKeys);
+  static const std::string strong_dagger =
+      std::string(kStrongKeys) + std::string(kRolloutDemoKeys) + std::string(kDaggerKeys);
   static const std::vector<LearnerPreset> kPresets = {
       {"paper", "paper Table 1 / DESIGN.md 4 exactly (the defaults)", ""},
       {"tuned",
