@@ -201,6 +201,28 @@ TEST(SharedNStep, MarginLossOnDemonstrationsDuringPretraining) {
   EXPECT_THROW(learner->PretrainStep(plain.store), InputError);
 }
 
+// One training step of a fresh shared learner with the large-margin loss (margin 0.8, weight
+// 1, 1-step returns) on `store`, a 3 x 3 grid's with 2 UAVs, ring transitions only: its
+// stats, and the margins (MarginsOn) its batch of one can take, from its weights before the
+// step.
+std::pair<TrainStats, std::vector<double>> OneTrainStepsMargins(
+    const world::World& world, const replay::TransitionStore& store, const world::Env& env) {
+  LearnerConfig cfg = SharedConfig();
+  cfg.n_step = 1;
+  cfg.demonstrations = "greedy";  // the planner whose moves flag or label the transitions
+  cfg.margin = 0.8;
+  cfg.margin_weight = 1.0;
+  auto learner = MakeLearner(cfg, TinyReplay("shared_uniform"), world, 3, 1);
+  const auto sizes = SharedSizes(cfg, 3, 3);
+  TempDir dir;
+  const std::string path = dir.Sub("m");
+  learner->SaveState(path);
+  const SafetensorsFile file = ReadSafetensors(path);
+  SharedNet online(file, path, false, sizes);
+  std::vector<double> margins = MarginsOn(online, store, store.capacity_groups());
+  return {learner->TrainStep(store, env), std::move(margins)};
+}
+
 TEST(SharedNStep, MarginLossOnTheLearnersOwnTransitionsThePlannerFlew) {
   // learner.expert_mix flags ring transitions as flown by the planner (MarkExpert): the
   // margin applies to them as to demonstrations; unflagged ones get none.
@@ -220,20 +242,7 @@ TEST(SharedNStep, MarginLossOnTheLearnersOwnTransitionsThePlannerFlew) {
       store.Commit(env);
     }
     ASSERT_FALSE(env.done());
-    LearnerConfig cfg = SharedConfig();
-    cfg.n_step = 1;
-    cfg.demonstrations = "greedy";  // the planner whose moves the flags label
-    cfg.margin = 0.8;
-    cfg.margin_weight = 1.0;
-    auto learner = MakeLearner(cfg, TinyReplay("shared_uniform"), *world, 3, 1);
-    const auto sizes = SharedSizes(cfg, 3, 3);
-    TempDir dir;
-    const std::string path = dir.Sub("m");
-    learner->SaveState(path);
-    const SafetensorsFile file = ReadSafetensors(path);
-    SharedNet online(file, path, false, sizes);
-    const std::vector<double> margins = MarginsOn(online, store, store.capacity_groups());
-    const TrainStats got = learner->TrainStep(store, env);
+    const auto [got, margins] = OneTrainStepsMargins(*world, store, env);
     if (marked) {
       EXPECT_TRUE(MatchesOne(got.margin_loss, margins)) << got.margin_loss;
     } else {
@@ -274,20 +283,7 @@ TEST(SharedNStep, MarginLossOnThePlannersLabelsOfTheLearnersOwnTransitions) {
   }
   ASSERT_FALSE(env.done());
   ASSERT_GT(relabelled, 0);
-  LearnerConfig cfg = SharedConfig();
-  cfg.n_step = 1;
-  cfg.demonstrations = "greedy";  // the planner whose moves label the transitions
-  cfg.margin = 0.8;
-  cfg.margin_weight = 1.0;
-  auto learner = MakeLearner(cfg, TinyReplay("shared_uniform"), *world, 3, 1);
-  const auto sizes = SharedSizes(cfg, 3, 3);
-  TempDir dir;
-  const std::string path = dir.Sub("m");
-  learner->SaveState(path);
-  const SafetensorsFile file = ReadSafetensors(path);
-  SharedNet online(file, path, false, sizes);
-  const std::vector<double> margins = MarginsOn(online, store, store.capacity_groups());
-  const TrainStats got = learner->TrainStep(store, env);
+  const auto [got, margins] = OneTrainStepsMargins(*world, store, env);
   EXPECT_TRUE(MatchesOne(got.margin_loss, margins)) << got.margin_loss;
 }
 
