@@ -1,0 +1,62 @@
+// Speed of the online planners (issue 13, "cost"): CPU per env step of whole episodes flown
+// by greedy and by the rollout planner (greedy_rollout.h), on paper-small (5 x 5, 2 UAVs)
+// and paper-large (15 x 15, 5 UAVs). The rollout planner is strong-dagger's teacher: it is
+// asked for every alive UAV's move at every training step, so its cost per step is most of
+// that preset's cost on paper-large (train_bench's teacher_ms).
+// Each iteration is one episode, seeds EpisodeSeed(1, k) in turn, the same in every run;
+// counters: time per env step, and the mean steps per episode (a check that the runs compared
+// fly the same episodes).
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <string>
+
+#include "sert/core/config.h"
+#include "sert/core/malloc_tuning.h"
+#include "sert/planners/planner.h"
+#include "sert/planners/rollout.h"
+#include "sert/world/env.h"
+#include "sert/world/presets.h"
+#include "sert/world/world.h"
+
+namespace {
+
+void BM_PlannerEpisode(benchmark::State& state, const char* preset, const char* planner) {
+  const std::string source = std::string("preset ") + preset;
+  const auto cfg = sert::config::Read<sert::world::ScenarioConfig>(
+      sert::config::ParseToml(sert::world::FindPreset(preset), source), source);
+  const auto world = sert::world::World::Make(cfg);
+  sert::world::Env env(world);
+  auto policy = sert::planners::MakePlanner(planner, *world);
+  int episode = 0;
+  double steps = 0;
+  for (auto _ : state) {
+    const auto m =
+        sert::planners::RunEpisode(env, *policy, sert::planners::EpisodeSeed(1, episode++));
+    steps += env.step();
+    benchmark::DoNotOptimize(m);
+  }
+  state.counters["time_per_step"] =
+      benchmark::Counter(steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["steps_per_episode"] = steps / static_cast<double>(episode);
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_PlannerEpisode, small_greedy, "paper-small", "greedy")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlannerEpisode, small_rollout, "paper-small", "rollout")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlannerEpisode, large_greedy, "paper-large", "greedy")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlannerEpisode, large_rollout, "paper-large", "rollout")
+    ->Unit(benchmark::kMillisecond);
+
+int main(int argc, char** argv) {
+  sert::SetMallocTunables();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
