@@ -1,13 +1,17 @@
 // The multi-agent rollout over greedy, `rollout`: its simulation model (base policy, costs,
 // the step limit), blind to obstacles nobody has sensed, never worse than its own base policy
 // in the model, and on seeded episodes of paper-small and paper-large faster than greedy with
-// every episode covered; deterministic.
+// every episode covered; deterministic. Its base policy's step is that of a plain BFS on
+// random models.
 #include "sert/planners/greedy_rollout.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <vector>
 
+#include "sert/core/rng.h"
 #include "sert/planners/greedy.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
@@ -54,6 +58,127 @@ TEST(GreedyRollout, TheBasePolicyHeadsForTheNearestUncoveredCellAndClaimsIt) {
   // A forced move is taken as given and its cell claimed.
   p.BaseStep(s, {2, -1}, next);
   EXPECT_EQ(next, (std::vector<int>{2, 4}));
+}
+
+// The base policy's step as first written: one plain BFS per UAV over a distance array
+// cleared before each search (the planner's own BFS marks cells with stamps and goes level
+// by level, for speed; its moves must be these).
+std::vector<int> PlainBaseStep(int rows, int cols, const std::vector<uint8_t>& blocked,
+                               const State& s, const std::vector<int>& forced) {
+  const int cells = rows * cols;
+  auto neighbours = [&](int k) {
+    const int r = k / cols, c = k % cols;
+    return std::array<int, 4>{r > 0 ? k - cols : -1, r + 1 < rows ? k + cols : -1,
+                              c > 0 ? k - 1 : -1, c + 1 < cols ? k + 1 : -1};
+  };
+  const size_t n = s.pos.size();
+  std::vector<int> next(n, -1);
+  std::vector<uint8_t> claimed(static_cast<size_t>(cells), 0);
+  auto breaks_rules = [&](size_t upto, int here, int q) {
+    for (size_t i = 0; i < upto; ++i) {
+      if (s.pos[i] < 0 || next[i] == s.pos[i]) continue;
+      if (next[i] == q || (s.pos[i] == q && next[i] == here)) return true;
+    }
+    return false;
+  };
+  for (size_t j = 0; j < n; ++j) {
+    const int here = s.pos[j];
+    if (here < 0) continue;
+    if (forced[j] >= 0) {
+      next[j] = forced[j];
+      claimed[static_cast<size_t>(forced[j])] = 1;
+      continue;
+    }
+    std::vector<int> dist(static_cast<size_t>(cells), -1), first(static_cast<size_t>(cells));
+    std::vector<int> queue{here};
+    dist[static_cast<size_t>(here)] = 0;
+    int best = -1, best_score = -1;
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const int k = queue[head];
+      const int d = dist[static_cast<size_t>(k)];
+      if (best >= 0 && d > dist[static_cast<size_t>(best)]) break;
+      if (k != here && !s.covered[static_cast<size_t>(k)] && !claimed[static_cast<size_t>(k)]) {
+        int score = 0;
+        for (int q : neighbours(k)) {
+          score += q < 0 || blocked[static_cast<size_t>(q)] || s.covered[static_cast<size_t>(q)];
+        }
+        if (score > best_score) {
+          best = k;
+          best_score = score;
+        }
+      }
+      if (best >= 0) continue;
+      for (int q : neighbours(k)) {
+        if (q < 0 || blocked[static_cast<size_t>(q)] || dist[static_cast<size_t>(q)] >= 0) continue;
+        if (k == here && breaks_rules(j, here, q)) continue;
+        dist[static_cast<size_t>(q)] = d + 1;
+        first[static_cast<size_t>(q)] = k == here ? q : first[static_cast<size_t>(k)];
+        queue.push_back(q);
+      }
+    }
+    next[j] = best < 0 ? here : first[static_cast<size_t>(best)];
+    if (best >= 0) {
+      claimed[static_cast<size_t>(best)] = 1;
+      claimed[static_cast<size_t>(next[j])] = 1;
+    }
+  }
+  return next;
+}
+
+TEST(GreedyRollout, TheBasePolicyStepIsThatOfAPlainBreadthFirstSearch) {
+  // Random models: grids from 1 x 6 to 15 x 15 (a size kept for several instances, so that
+  // the obstacles change under the same scratch), obstacles, covered cells, 1-5 UAVs (some
+  // not flying) and some forced first steps.
+  GreedyRolloutPolicy p;
+  Rng rng(13);
+  int rows = 1, cols = 6, checked = 0, moved = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    if (trial % 10 == 0) {
+      rows = 1 + static_cast<int>(rng.UniformInt(15));
+      cols = 6 + static_cast<int>(rng.UniformInt(10));
+    }
+    const int cells = rows * cols;
+    const double wall = 0.3 * rng.Uniform(), cover = rng.Uniform();
+    std::vector<uint8_t> blocked(static_cast<size_t>(cells));
+    State s;
+    s.covered.resize(static_cast<size_t>(cells));
+    std::vector<int> open;
+    for (int k = 0; k < cells; ++k) {
+      blocked[static_cast<size_t>(k)] = rng.Uniform() < wall ? 1 : 0;
+      s.covered[static_cast<size_t>(k)] = rng.Uniform() < cover ? 1 : 0;
+      if (!blocked[static_cast<size_t>(k)]) open.push_back(k);
+    }
+    const int uavs = 1 + static_cast<int>(rng.UniformInt(5));
+    if (static_cast<int>(open.size()) < uavs) continue;
+    p.SetModel(rows, cols, blocked, 100);
+    std::vector<int> forced(static_cast<size_t>(uavs), -1);
+    for (int j = 0; j < uavs; ++j) {
+      const size_t pick = j + rng.UniformInt(static_cast<uint32_t>(open.size()) - j);
+      std::swap(open[static_cast<size_t>(j)], open[pick]);  // distinct cells
+      const int here = open[static_cast<size_t>(j)];
+      s.pos.push_back(rng.Uniform() < 0.1 ? -1 : here);
+      if (s.pos.back() >= 0) s.covered[static_cast<size_t>(here)] = 1;
+      const int r = here / cols, c = here % cols;
+      if (s.pos.back() >= 0 && rng.Uniform() < 0.2 && c + 1 < cols &&
+          !blocked[static_cast<size_t>(here + 1)]) {
+        forced[static_cast<size_t>(j)] = here + 1;
+      } else if (s.pos.back() >= 0 && rng.Uniform() < 0.1 && r > 0 &&
+                 !blocked[static_cast<size_t>(here - cols)]) {
+        forced[static_cast<size_t>(j)] = here - cols;
+      }
+    }
+    std::vector<int> next;
+    p.BaseStep(s, forced, next);
+    ASSERT_EQ(next, PlainBaseStep(rows, cols, blocked, s, forced)) << "trial " << trial;
+    ++checked;
+    for (int j = 0; j < uavs; ++j)
+      moved += s.pos[static_cast<size_t>(j)] >= 0 &&
+                       next[static_cast<size_t>(j)] != s.pos[static_cast<size_t>(j)]
+                   ? 1
+                   : 0;
+  }
+  EXPECT_GT(checked, 2500);
+  EXPECT_GT(moved, 2000);  // the instances exercise the search, not only UAVs that stay
 }
 
 TEST(GreedyRollout, SimulationCostsCountStepsOverlapsAndTheStepLimit) {

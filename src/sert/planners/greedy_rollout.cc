@@ -30,12 +30,20 @@ bool BreaksMoveRules(const std::vector<int>& pos, const std::vector<int>& next, 
 }
 }  // namespace
 
+uint32_t GreedyRolloutPolicy::NextStamp(uint32_t& stamp, std::vector<uint32_t>& marks) {
+  if (++stamp == 0) {  // wrapped: clear the old marks once
+    std::fill(marks.begin(), marks.end(), 0u);
+    stamp = 1;
+  }
+  return stamp;
+}
+
 void GreedyRolloutPolicy::SetModel(int rows, int cols, const std::vector<uint8_t>& blocked,
                                    int step_limit) {
+  const int cells = rows * cols;
   if (rows != rows_ || cols != cols_) {
     rows_ = rows;
     cols_ = cols;
-    const int cells = rows * cols;
     nbr_.assign(static_cast<size_t>(cells), {kNone, kNone, kNone, kNone});
     for (int k = 0; k < cells; ++k) {
       const int r = k / cols, c = k % cols;
@@ -45,12 +53,29 @@ void GreedyRolloutPolicy::SetModel(int rows, int cols, const std::vector<uint8_t
       if (c > 0) n[2] = k - 1;
       if (c + 1 < cols) n[3] = k + 1;
     }
-    dist_.assign(static_cast<size_t>(cells), 0);
     first_.assign(static_cast<size_t>(cells), 0);
     queue_.assign(static_cast<size_t>(cells), 0);
-    claimed_.assign(static_cast<size_t>(cells), 0);
+    seen_.assign(static_cast<size_t>(cells), 0u);
+    claimed_.assign(static_cast<size_t>(cells), 0u);
+    seen_stamp_ = claim_stamp_ = 0;
+    free_nbr_.resize(static_cast<size_t>(cells));
+    free_count_.resize(static_cast<size_t>(cells));
+    walls_.resize(static_cast<size_t>(cells));
   }
-  blocked_ = blocked;
+  blocked_.assign(blocked.begin(), blocked.end());
+  for (int k = 0; k < cells; ++k) {
+    auto& free = free_nbr_[static_cast<size_t>(k)];
+    uint8_t count = 0, walls = 0;
+    for (int q : nbr_[static_cast<size_t>(k)]) {
+      if (q < 0 || blocked_[static_cast<size_t>(q)]) {
+        ++walls;
+      } else {
+        free[count++] = q;
+      }
+    }
+    free_count_[static_cast<size_t>(k)] = count;
+    walls_[static_cast<size_t>(k)] = walls;
+  }
   limit_ = step_limit;
 }
 
@@ -58,49 +83,63 @@ void GreedyRolloutPolicy::BaseStep(const State& s, const std::vector<int>& force
                                    std::vector<int>& next) {
   const size_t n = s.pos.size();
   next.assign(n, kNone);
-  std::fill(claimed_.begin(), claimed_.end(), uint8_t{0});
+  const uint32_t claim = NextStamp(claim_stamp_, claimed_);
   any_goal_ = false;
+  const uint8_t* covered = s.covered.data();
   for (size_t j = 0; j < n; ++j) {
     const int here = s.pos[j];
     if (here < 0) continue;
     if (forced[j] >= 0) {
       next[j] = forced[j];
-      claimed_[static_cast<size_t>(forced[j])] = 1;
+      claimed_[static_cast<size_t>(forced[j])] = claim;
       continue;
     }
     // BFS over the unblocked cells for the nearest unclaimed uncovered cell, the most
-    // enclosed among equally near ones, then the first reached.
-    std::fill(dist_.begin(), dist_.end(), -1);
-    int head = 0, tail = 0;
-    dist_[static_cast<size_t>(here)] = 0;
-    first_[static_cast<size_t>(here)] = here;
-    queue_[static_cast<size_t>(tail++)] = here;
+    // enclosed among equally near ones (walls, obstacles and covered cells around it), then
+    // the first reached. Level by level: the queue holds one level after another, and a
+    // cell's first step is that of the cell it was reached from.
+    const uint32_t seen = NextStamp(seen_stamp_, seen_);
+    int* queue = queue_.data();
+    int* first = first_.data();
+    uint32_t* marks = seen_.data();
+    const uint32_t* claimed = claimed_.data();
+    marks[here] = seen;
+    int tail = 0;
+    {  // level 1: the first steps that keep the move rules against the earlier UAVs
+      const auto& free = free_nbr_[static_cast<size_t>(here)];
+      for (int f = 0; f < free_count_[static_cast<size_t>(here)]; ++f) {
+        const int q = free[static_cast<size_t>(f)];
+        if (BreaksMoveRules(s.pos, next, j, here, q)) continue;
+        marks[q] = seen;
+        first[q] = q;
+        queue[tail++] = q;
+      }
+    }
     int best = kNone, best_score = -1;
-    while (head < tail) {
-      const int k = queue_[static_cast<size_t>(head++)];
-      const int d = dist_[static_cast<size_t>(k)];
-      if (best >= 0 && d > dist_[static_cast<size_t>(best)]) break;  // that level is done
-      if (k != here && !s.covered[static_cast<size_t>(k)] && !claimed_[static_cast<size_t>(k)]) {
-        int score = 0;
-        for (int q : nbr_[static_cast<size_t>(k)]) {
-          score += q < 0 || blocked_[static_cast<size_t>(q)] || s.covered[static_cast<size_t>(q)]
-                       ? 1
-                       : 0;
-        }
+    for (int head = 0, level_end = tail; head < tail;) {
+      if (head == level_end) {
+        if (best >= 0) break;  // the nearest level is done
+        level_end = tail;
+      }
+      const int k = queue[head++];
+      const auto& free = free_nbr_[static_cast<size_t>(k)];
+      const int count = free_count_[static_cast<size_t>(k)];
+      if (!covered[k] && claimed[k] != claim) {
+        int score = walls_[static_cast<size_t>(k)];
+        for (int f = 0; f < count; ++f) score += covered[free[static_cast<size_t>(f)]] != 0 ? 1 : 0;
         if (score > best_score) {
           best = k;
           best_score = score;
         }
       }
       if (best >= 0) continue;  // no need to look further than this level
-      for (int q : nbr_[static_cast<size_t>(k)]) {
-        if (q < 0 || blocked_[static_cast<size_t>(q)] || dist_[static_cast<size_t>(q)] >= 0) {
-          continue;
-        }
-        if (k == here && BreaksMoveRules(s.pos, next, j, here, q)) continue;
-        dist_[static_cast<size_t>(q)] = d + 1;
-        first_[static_cast<size_t>(q)] = k == here ? q : first_[static_cast<size_t>(k)];
-        queue_[static_cast<size_t>(tail++)] = q;
+      const int from = first[k];
+      for (int f = 0; f < count; ++f) {
+        const int q = free[static_cast<size_t>(f)];
+        if (marks[q] == seen) continue;
+        marks[q] = seen;
+        first[q] = from;
+        queue[tail++] = q;
       }
     }
     if (best < 0) {
@@ -109,8 +148,8 @@ void GreedyRolloutPolicy::BaseStep(const State& s, const std::vector<int>& force
     }
     any_goal_ = true;
     next[j] = first_[static_cast<size_t>(best)];
-    claimed_[static_cast<size_t>(best)] = 1;
-    claimed_[static_cast<size_t>(next[j])] = 1;
+    claimed_[static_cast<size_t>(best)] = claim;
+    claimed_[static_cast<size_t>(next[j])] = claim;
   }
 }
 
@@ -131,7 +170,11 @@ void GreedyRolloutPolicy::Advance(State& s, const std::vector<int>& next, Cost& 
   c.uncovered_sum += left_;
 }
 
-GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(State s, const std::vector<int>& forced) {
+GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(const State& from,
+                                                        const std::vector<int>& forced) {
+  State& s = sim_;
+  s.covered.assign(from.covered.begin(), from.covered.end());
+  s.pos.assign(from.pos.begin(), from.pos.end());
   left_ = 0;
   for (size_t k = 0; k < s.covered.size(); ++k) left_ += !s.covered[k] && !blocked_[k] ? 1 : 0;
   Cost c;
@@ -162,8 +205,9 @@ void GreedyRolloutPolicy::BeginEpisode(const Env& env, uint64_t seed) {
 void GreedyRolloutPolicy::Decide(const Env& env) {
   const int cells = env.rows() * env.cols();
   const uint8_t* cdm = env.ugv_cdm();
-  std::vector<uint8_t> blocked(static_cast<size_t>(cells));
-  State s;
+  std::vector<uint8_t>& blocked = model_blocked_;
+  State& s = model_;
+  blocked.assign(static_cast<size_t>(cells), 0);
   s.covered.assign(static_cast<size_t>(cells), 0);
   for (int k = 0; k < cells; ++k) {
     blocked[static_cast<size_t>(k)] = cdm[k] == kObstacle ? 1 : 0;
@@ -180,11 +224,14 @@ void GreedyRolloutPolicy::Decide(const Env& env) {
   SetModel(env.rows(), env.cols(), blocked, env.world().max_steps() - env.step());
   // forced[j]: the cell UAV j has chosen, kNone where that is the base policy's own move, so
   // that the simulation of a UAV's base move is exactly that of its predecessor's choice (the
-  // base policy claims its goal too, a forced move only its cell).
-  std::vector<int> forced(static_cast<size_t>(n), kNone);
+  // base policy claims its goal too, a forced move only its cell). That simulation's cost is
+  // joint_cost_, so a UAV's base move is not simulated again.
+  std::vector<int>& forced = forced_;
+  forced.assign(static_cast<size_t>(n), kNone);
   base_cost_ = joint_cost_ = Simulate(s, forced);
-  std::vector<int> base;
-  std::vector<int> chosen(static_cast<size_t>(n), kNone);  // the cells chosen so far
+  std::vector<int>& base = base_;
+  std::vector<int>& chosen = chosen_;  // the cells chosen so far
+  chosen.assign(static_cast<size_t>(n), kNone);
   for (int i = 0; i < n; ++i) {
     auto& costs = costs_[static_cast<size_t>(i)];
     for (Cost& c : costs) c.steps = -1;
@@ -199,9 +246,13 @@ void GreedyRolloutPolicy::Decide(const Env& env) {
       const int q = nbr_[static_cast<size_t>(here)][static_cast<size_t>(m)];
       if (q < 0 || blocked_[static_cast<size_t>(q)] || !(legal & (1u << m))) continue;
       if (BreaksMoveRules(s.pos, chosen, static_cast<size_t>(i), here, q)) continue;
-      std::vector<int> trial = forced;
-      trial[static_cast<size_t>(i)] = q == base_cell ? kNone : q;
-      costs[static_cast<size_t>(m)] = Simulate(s, trial);
+      if (q == base_cell) {
+        costs[static_cast<size_t>(m)] = joint_cost_;  // = Simulate(s, forced)
+      } else {
+        trial_.assign(forced.begin(), forced.end());
+        trial_[static_cast<size_t>(i)] = q;
+        costs[static_cast<size_t>(m)] = Simulate(s, trial_);
+      }
       if (best < 0) {
         best = m;
         continue;

@@ -26,8 +26,9 @@
 // step backs off half of the time, as greedy's do. It is centralised (one lookahead for
 // every alive UAV from the UGV's map) and does not model comm loss.
 //
-// Cost: per step about 4 N simulations of the rest of the episode, each N BFS per simulated
-// step (15 x 15 with 5 UAVs: about 10 ms per step; bench/optimal_bench).
+// Cost: per step about 3 N simulations of the rest of the episode (a UAV's base move is not
+// simulated again: its simulation is the one its predecessor chose), each N BFS per
+// simulated step; bench/planner_bench.
 //
 // Parameters: none. Deterministic given the episode seed (its back-offs are seeded).
 #pragma once
@@ -81,22 +82,36 @@ class GreedyRolloutPolicy : public world::Policy {
   void BaseStep(const State& s, const std::vector<int>& forced, std::vector<int>& next);
   // Simulates from `s`: the first step with `forced` (-1 entries: base), then the base policy
   // for every UAV until every reachable cell is covered or the step limit.
-  Cost Simulate(State s, const std::vector<int>& forced);
+  Cost Simulate(const State& s, const std::vector<int>& forced);
 
  private:
   void Decide(const world::Env& env);
   // Applies one joint step of cells `next` to `s`; adds to `c`.
   void Advance(State& s, const std::vector<int>& next, Cost& c);
+  // A fresh mark for the BFS's visited cells, or for the cells claimed in one BaseStep.
+  static uint32_t NextStamp(uint32_t& stamp, std::vector<uint32_t>& marks);
 
   int rows_ = 0, cols_ = 0, limit_ = 0;
   std::vector<uint8_t> blocked_;
   std::vector<std::array<int, 4>> nbr_;  // per cell, in move order: index or -1
-  // BFS scratch
-  std::vector<int> dist_, first_, queue_;
-  std::vector<uint8_t> claimed_;  // goals and next cells of earlier UAVs this step
-  bool any_goal_ = false;         // whether the last BaseStep found a cell to head for
-  int left_ = 0;                  // uncovered unblocked cells in the simulation
+  // Per cell, from blocked_: the unblocked neighbours in move order (count in free_count_),
+  // and the neighbours off the grid or blocked (the fixed part of the enclosure score).
+  std::vector<std::array<int, 4>> free_nbr_;
+  std::vector<uint8_t> free_count_, walls_;
+  // BFS scratch: a cell is visited in this BFS when seen_[k] == seen_stamp_ (no clearing
+  // between searches), claimed in this BaseStep when claimed_[k] == claim_stamp_.
+  std::vector<int> first_, queue_;
+  std::vector<uint32_t> seen_, claimed_;
+  uint32_t seen_stamp_ = 0, claim_stamp_ = 0;
+  bool any_goal_ = false;  // whether the last BaseStep found a cell to head for
+  int left_ = 0;           // uncovered unblocked cells in the simulation
   std::vector<int> next_, none_;
+  State sim_;  // the state a simulation advances
+
+  // Decide's scratch, kept so that a step allocates nothing.
+  State model_;
+  std::vector<uint8_t> model_blocked_;
+  std::vector<int> forced_, base_, chosen_, trial_;
 
   Rng rng_;
   int decided_step_ = -1;
