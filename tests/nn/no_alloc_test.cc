@@ -2,7 +2,8 @@
 // loop allocates nothing"). This test binary replaces malloc with a counting wrapper around
 // glibc's allocator and asserts zero calls during forward, backward, loss, Adam and target
 // updates of the primary network (dense and sparse first layer, both grid sizes) and the
-// mixers. Eigen's GEMM would allocate its packing blocks on the heap above 128 KiB; see gemm.h.
+// mixers, and during the rollout planner's steps (strong-dagger's labelling teacher). Eigen's
+// GEMM would allocate its packing blocks on the heap above 128 KiB; see gemm.h.
 //
 // Under AddressSanitizer the sanitizer owns malloc, so the test is compiled out there.
 #if !defined(__SANITIZE_ADDRESS__)
@@ -10,12 +11,19 @@
 #include <gtest/gtest.h>
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
+#include "sert/core/config.h"
 #include "sert/nn/adam.h"
 #include "sert/nn/loss.h"
 #include "sert/nn/mixers.h"
 #include "sert/nn/mlp.h"
+#include "sert/planners/greedy_rollout.h"
+#include "sert/planners/rollout.h"
+#include "sert/world/env.h"
+#include "sert/world/presets.h"
+#include "sert/world/world.h"
 #include "test_util.h"
 
 extern "C" {
@@ -171,6 +179,37 @@ TEST(NoAllocation, MixersForwardBackward) {
   };
   step();
   EXPECT_EQ(AllocationsDuring(step), 0);
+}
+
+// The rollout planner labels every UAV-step of a strong-dagger training (learner.expert_labels),
+// so its step is part of the hot loop: after the first step has sized its scratch, a step's
+// lookahead (Decide, on the first UAV's Act) and every UAV's move allocate nothing.
+TEST(NoAllocation, RolloutPlannerStep) {
+  SERT_SKIP_WHERE_THE_SANITIZER_OWNS_MALLOC();
+  const std::string source = "preset paper-large";
+  const auto cfg = config::Read<world::ScenarioConfig>(
+      config::ParseToml(world::FindPreset("paper-large"), source), source);
+  world::Env env(world::World::Make(cfg));
+  planners::GreedyRolloutPolicy planner;
+  env.Reset(planners::EpisodeSeed(1, 0));
+  planner.BeginEpisode(env, planners::PolicySeed(planners::EpisodeSeed(1, 0)));
+  auto choose = [&] {
+    for (int i = 0; i < env.num_uavs(); ++i) {
+      if (env.alive(i)) env.Choose(i, planner.Act(env, i));
+    }
+  };
+  int counted = 0;
+  for (int step = 0; step < 30 && !env.done(); ++step) {
+    if (step < 2) {
+      choose();
+    } else {
+      EXPECT_EQ(AllocationsDuring(choose), 0) << "step " << step;
+      ++counted;
+    }
+    env.Step();
+    planner.EndStep(env);
+  }
+  EXPECT_GE(counted, 20);
 }
 
 }  // namespace

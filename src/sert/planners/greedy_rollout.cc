@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <utility>
 
 #include "sert/planners/coordination.h"
 
@@ -283,13 +284,18 @@ world::Move GreedyRolloutPolicy::Act(const Env& env, int uav) {
   // The chosen move if it is safe, else the cheapest safe one in the lookahead.
   std::array<int, world::kNumMoves> order{};
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+  auto before = [&](int a, int b) {
     if (a == chosen || b == chosen) return a == chosen && b != chosen;
     const bool va = costs[static_cast<size_t>(a)].steps >= 0;
     const bool vb = costs[static_cast<size_t>(b)].steps >= 0;
     if (va != vb) return va;
     return va && costs[static_cast<size_t>(a)] < costs[static_cast<size_t>(b)];
-  });
+  };
+  // A stable insertion sort of the four moves (std::stable_sort takes a heap buffer).
+  for (size_t k = 1; k < order.size(); ++k) {
+    for (size_t j = k; j > 0 && before(order[j], order[j - 1]); --j)
+      std::swap(order[j], order[j - 1]);
+  }
   for (int m : order) {
     if (costs[static_cast<size_t>(m)].steps < 0) break;
     const auto move = static_cast<world::Move>(m);
