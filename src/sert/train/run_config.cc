@@ -24,19 +24,20 @@ void RunConfig::Validate(const std::string& source) const {
     fail(fmt::format("learner.pretrain_steps = {} needs learner.demonstrations (it is \"none\")",
                      l.pretrain_steps));
   }
-  if (l.expert_mix > 0 && agents::DemonstrationPlanners(l).size() != 1) {
-    fail(fmt::format(
-        "learner.expert_mix = {} needs one demonstrating planner to fly the mixed steps: "
-        "learner.demonstrations must be greedy, boustrophedon, optimal, optimal-online or "
-        "rollout, not \"{}\"",
-        l.expert_mix, l.demonstrations));
+  // expert_mix and expert_labels ask one planner, at every step, for its move.
+  auto needs_one_planner = [&](const std::string& key, const char* what_for) {
+    if (agents::DemonstrationPlanners(l).size() == 1) return;
+    fail(
+        fmt::format("{} needs one demonstrating planner {}: learner.demonstrations must be greedy, "
+                    "boustrophedon, optimal, optimal-online or rollout, not \"{}\"",
+                    key, what_for, l.demonstrations));
+  };
+  if (l.expert_mix > 0) {
+    needs_one_planner(fmt::format("learner.expert_mix = {}", l.expert_mix),
+                      "to fly the mixed steps");
   }
-  if (l.expert_labels && agents::DemonstrationPlanners(l).size() != 1) {
-    fail(fmt::format(
-        "learner.expert_labels = true needs one demonstrating planner to label the learner's "
-        "steps: learner.demonstrations must be greedy, boustrophedon, optimal, optimal-online "
-        "or rollout, not \"{}\"",
-        l.demonstrations));
+  if (l.expert_labels) {
+    needs_one_planner("learner.expert_labels = true", "to label the learner's steps");
   }
   if (l.expert_labels && l.margin_weight == 0) {
     fail(
