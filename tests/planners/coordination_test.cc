@@ -18,10 +18,6 @@ using world::World;
 
 using testutil::P;
 
-std::shared_ptr<const World> MapWorld(const std::string& text) {
-  return World::Make(test::MapScenario(test::WriteTempFile("map.txt", text), 1));
-}
-
 TEST(Coordination, DeadEndExit) {
   const world::GridMap map = world::ParseMap("...\n#.#\n", "m");
   std::vector<uint8_t> cells(6, 0);
@@ -36,7 +32,7 @@ TEST(Coordination, DeadEndExit) {
 
 TEST(Coordination, EarlierTargetsAndSwapsAreConflicts) {
   // UAV 0 at (0,0), UAV 1 at (0,1) on a 2x3 open map.
-  Env env(MapWorld("UU.\n...\n"));
+  Env env(test::TextMapWorld("map.txt", "UU.\n...\n"));
   env.Reset(1);
   env.Choose(0, Move::kDown);  // UAV 0 -> (1,0)
   EXPECT_TRUE(ConflictsWithEarlier(env, 1, P(1, 0)));
@@ -45,7 +41,7 @@ TEST(Coordination, EarlierTargetsAndSwapsAreConflicts) {
   EXPECT_TRUE(SafeMove(env, 1, P(0, 2), env.cdm(1)));
   EXPECT_FALSE(SafeMove(env, 1, P(-1, 1), env.cdm(1)));  // off the grid
 
-  Env swap(MapWorld("UU.\n...\n"));
+  Env swap(test::TextMapWorld("map.txt", "UU.\n...\n"));
   swap.Reset(1);
   swap.Choose(0, Move::kRight);                         // UAV 0 -> (0,1), UAV 1's cell
   EXPECT_TRUE(ConflictsWithEarlier(swap, 1, P(0, 0)));  // swap
@@ -54,7 +50,7 @@ TEST(Coordination, EarlierTargetsAndSwapsAreConflicts) {
 
 TEST(Coordination, LaterUavForcedOutOfADeadEnd) {
   // UAV 1 sits in a dead end whose only exit is (0,2); UAV 0 beside it keeps clear of it.
-  Env env(MapWorld(".U..\n.#U#\n"));
+  Env env(test::TextMapWorld("map.txt", ".U..\n.#U#\n"));
   env.Reset(1);
   EXPECT_FALSE(SafeMove(env, 0, P(0, 2), env.cdm(0)));
   EXPECT_TRUE(SafeMove(env, 0, P(0, 0), env.cdm(0)));
@@ -68,7 +64,7 @@ TEST(Coordination, LaterUavForcedOutOfADeadEnd) {
 }
 
 TEST(Coordination, FallbackDrawsAmongSafeMoves) {
-  Env env(MapWorld("UU.\n...\n"));
+  Env env(test::TextMapWorld("map.txt", "UU.\n...\n"));
   env.Reset(1);
   env.Choose(0, Move::kRight);  // into UAV 1's cell: UAV 1 moving left would swap
   Rng rng(3);

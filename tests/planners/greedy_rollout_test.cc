@@ -26,12 +26,6 @@ using world::Env;
 using world::World;
 using State = GreedyRolloutPolicy::State;
 
-std::shared_ptr<const World> RolloutMapWorld(const std::string& name, const std::string& text,
-                                             int uavs = 1) {
-  const std::string path = test::WriteTempFile(name, text);
-  return World::Make(test::MapScenario(path, uavs));
-}
-
 TEST(GreedyRollout, FactoryKnowsIt) {
   auto world = World::Make(test::PresetConfig("paper-small"));
   EXPECT_EQ(MakePlanner("rollout", *world)->Name(), "rollout");
@@ -238,8 +232,8 @@ TEST(GreedyRollout, ItsChoiceIsNeverWorseInTheModelThanTheBasePolicy) {
 }
 
 TEST(GreedyRollout, AnObstacleNobodySensedDoesNotChangeItsFirstMove) {
-  auto open = RolloutMapWorld("ro_far_open.txt", "U.....\n......\n");
-  auto walled = RolloutMapWorld("ro_far_wall.txt", "U.....\n.....#\n");
+  auto open = test::TextMapWorld("ro_far_open.txt", "U.....\n......\n");
+  auto walled = test::TextMapWorld("ro_far_wall.txt", "U.....\n.....#\n");
   Env a(open);
   Env b(walled);
   a.Reset(1);

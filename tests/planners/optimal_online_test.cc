@@ -21,13 +21,7 @@ namespace {
 
 using world::Env;
 using world::Move;
-using world::ScenarioConfig;
 using world::World;
-
-std::shared_ptr<const World> OnlineMapWorld(const std::string& name, const std::string& text) {
-  const std::string path = test::WriteTempFile(name, text);
-  return World::Make(test::MapScenario(path, 1));
-}
 
 TEST(OptimalOnline, FactoryKnowsIt) {
   auto world = World::Make(test::PresetConfig("paper-small"));
@@ -38,7 +32,7 @@ TEST(OptimalOnline, FactoryKnowsIt) {
 
 TEST(OptimalOnline, WithNothingToDiscoverItFliesTheOptimum) {
   // No obstacle: the fleet's map is the truth from the start, so the one plan is optimal's.
-  auto world = OnlineMapWorld("open.txt", "U...\n....\n...U\n");
+  auto world = test::TextMapWorld("open.txt", "U...\n....\n...U\n");
   Env env(world);
   OptimalPolicy optimal;
   OnlineOptimalPolicy online;
@@ -54,8 +48,8 @@ TEST(OptimalOnline, AnObstacleNobodySensedDoesNotChangeTheFirstPlanAndItsDiscove
   // The same corridor map with and without an obstacle in the far corner, beyond the sensing
   // radius (1) of the UAV at the other end: the first moves are the same (the planner does not
   // read the truth); with the obstacle it solves again once it is sensed, and still covers all.
-  auto open = OnlineMapWorld("far_open.txt", "U.....\n......\n");
-  auto walled = OnlineMapWorld("far_wall.txt", "U.....\n.....#\n");
+  auto open = test::TextMapWorld("far_open.txt", "U.....\n......\n");
+  auto walled = test::TextMapWorld("far_wall.txt", "U.....\n.....#\n");
   Env a(open);
   Env b(walled);
   a.Reset(1);

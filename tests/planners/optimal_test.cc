@@ -32,15 +32,6 @@ using world::World;
 
 using testutil::ErrorOf;
 
-// A world on the ASCII map `text` (U marks the starts), no random obstacles, no faults.
-std::shared_ptr<const World> MapWorld(const std::string& name, const std::string& text,
-                                      bool mask_known_obstacles = false) {
-  const std::string path = test::WriteTempFile(name, text);
-  ScenarioConfig cfg = test::MapScenario(path, 1);
-  cfg.rules.mask_known_obstacles = mask_known_obstacles;
-  return World::Make(cfg);
-}
-
 // Runs one episode with the optimal planner and checks that the environment's coverage time
 // is the planned optimum.
 EpisodeMetrics RunOptimal(const std::shared_ptr<const World>& world, OptimalPolicy& policy,
@@ -57,7 +48,7 @@ TEST(Optimal, CorridorFromTheSecondCellTakesFourSteps) {
   // .U..  Both ends must be visited. Going left first reaches column 0 after 1 step and
   // column 3 three steps later: 4. Going right first: 2 + 3 = 5. The lower bound is only
   // max(ceil(3 / 1), 2) = 3.
-  auto world = MapWorld("corridor.txt", ".U..\n");
+  auto world = test::TextMapWorld("corridor.txt", ".U..\n");
   OptimalPolicy policy;
   const EpisodeMetrics m = RunOptimal(world, policy);
   EXPECT_EQ(m.steps, 4);
@@ -68,7 +59,7 @@ TEST(Optimal, CorridorFromTheSecondCellTakesFourSteps) {
 }
 
 TEST(Optimal, CorridorFromAnEndTakesThreeSteps) {
-  auto world = MapWorld("corridor_end.txt", "U...\n");
+  auto world = test::TextMapWorld("corridor_end.txt", "U...\n");
   OptimalPolicy policy;
   EXPECT_EQ(RunOptimal(world, policy).steps, 3);  // 3 cells, one a step
 }
@@ -76,7 +67,7 @@ TEST(Optimal, CorridorFromAnEndTakesThreeSteps) {
 TEST(Optimal, TwoByTwoWithTwoUavsTakesOneStep) {
   // U.  Each UAV steps into a different free cell: right and left (or down and up); the
   // .U  same target for both would block them.
-  auto world = MapWorld("two.txt", "U.\n.U\n");
+  auto world = test::TextMapWorld("two.txt", "U.\n.U\n");
   OptimalPolicy policy;
   const EpisodeMetrics m = RunOptimal(world, policy);
   EXPECT_EQ(m.steps, 1);
@@ -117,11 +108,11 @@ TEST(Optimal, TrappedFleetIsRefusedWhenTheWorldIsBuilt) {
   // Each UAV's only free move is into the junction: both move there every step and are
   // blocked every step (with known obstacles masked they cannot even bump into a wall).
   for (const bool masked : {false, true}) {
-    EXPECT_THAT(ErrorOf([&] { MapWorld("junction.txt", kJunction, masked); }),
+    EXPECT_THAT(ErrorOf([&] { test::TextMapWorld("junction.txt", kJunction, 1, masked); }),
                 HasSubstr("admit no first move without a collision"));
   }
   // U.U: both UAVs can only move into the middle.
-  EXPECT_THAT(ErrorOf([&] { MapWorld("head_on.txt", "U.U\n"); }),
+  EXPECT_THAT(ErrorOf([&] { test::TextMapWorld("head_on.txt", "U.U\n"); }),
               HasSubstr("admit no first move without a collision"));
   // The exact search itself still names such a fleet.
   const world::GridMap corridor = world::ParseMap("U.U\n", "head on");
@@ -144,7 +135,7 @@ TEST(Optimal, NoPlanWithinTheEnduranceIsAnInputError) {
 }
 
 TEST(Optimal, AlreadyCoveredMapNeedsNoMove) {
-  auto world = MapWorld("full.txt", "UU\n");
+  auto world = test::TextMapWorld("full.txt", "UU\n");
   OptimalPolicy policy;
   Env env(world);
   const EpisodeMetrics m = RunEpisode(env, policy, 1);

@@ -55,6 +55,16 @@ inline world::ScenarioConfig MapScenario(const std::string& map_file, int uavs) 
   return cfg;
 }
 
+// A world on the ASCII map `text` (U marks the starts), written to a file `name` of the test's
+// own, with no random obstacles and no faults (MapScenario).
+inline std::shared_ptr<const world::World> TextMapWorld(const std::string& name,
+                                                        const std::string& text, int uavs = 1,
+                                                        bool mask_known_obstacles = false) {
+  world::ScenarioConfig cfg = MapScenario(WriteTempFile(name, text), uavs);
+  cfg.rules.mask_known_obstacles = mask_known_obstacles;
+  return world::World::Make(cfg);
+}
+
 // Whether every free cell of `map` is reachable from every other.
 inline bool Connected(const world::GridMap& map) {
   for (int k = 0; k < map.size(); ++k) {
