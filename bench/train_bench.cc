@@ -14,10 +14,11 @@
 // (batches with the similarity sampler's TD scoring), targets (bootstrap values, v_int), updates
 // (primaries and mixer), sync (soft target updates); and cpu_ms, the process CPU time per step.
 //
-// Every row times the same env steps in every run (a fixed count: 2000 on paper-small, 300 on
-// paper-large, after the same warm-up from the same seeds), so that two builds or two rows
-// compare the same work; the states timed are those of an untrained network at ε = 0.1,
-// whose long episodes make the labelling planner's lookahead its longest.
+// The strong-rollout and strong-dagger rows time the same env steps in every run (a fixed
+// count: 2000 on paper-small, 300 on paper-large, after the same warm-up from the same seeds),
+// so that two builds or the two rows compare the same work: the labelling planner's cost
+// depends on the states it is asked about (here an untrained network's at ε = 0.1). The other
+// rows, at 3-35 ms per step, run for the bench's minimum time.
 //
 //   BM_TrainEnvStep/<scenario>_<learner preset>/threads:T
 //     small_5x5_2uav = paper-small, large_15x15_5uav = paper-large
@@ -147,21 +148,18 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_paper, "paper-small", "paper")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
-    ->Iterations(2000)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_tuned, "paper-small", "tuned")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
-    ->Iterations(2000)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong, "paper-small", "strong")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
-    ->Iterations(2000)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_rollout, "paper-small", "strong-rollout")
@@ -182,21 +180,18 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_paper, "paper-large", "paper
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
-    ->Iterations(300)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_tuned, "paper-large", "tuned")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
-    ->Iterations(300)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong, "paper-large", "strong")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
-    ->Iterations(300)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_rollout, "paper-large", "strong-rollout")
