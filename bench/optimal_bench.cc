@@ -8,10 +8,8 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
-#include <string>
 #include <vector>
 
-#include "sert/core/config.h"
 #include "sert/planners/exact_search.h"
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
@@ -27,9 +25,7 @@ struct Instance {
 };
 
 std::vector<Instance> PaperSmallInstances(int uavs, int count) {
-  const std::string source = "preset paper-small";
-  auto cfg = sert::config::Read<sert::world::ScenarioConfig>(
-      sert::config::ParseToml(sert::world::FindPreset("paper-small"), source), source);
+  auto cfg = sert::world::PresetScenario("paper-small");
   cfg.fleet.uavs = uavs;
   sert::world::Env env(sert::world::World::Make(cfg));
   std::vector<Instance> out;

@@ -9,9 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
-#include <string>
 
-#include "sert/core/config.h"
 #include "sert/core/malloc_tuning.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
@@ -22,10 +20,7 @@
 namespace {
 
 void BM_PlannerEpisode(benchmark::State& state, const char* preset, const char* planner) {
-  const std::string source = std::string("preset ") + preset;
-  const auto cfg = sert::config::Read<sert::world::ScenarioConfig>(
-      sert::config::ParseToml(sert::world::FindPreset(preset), source), source);
-  const auto world = sert::world::World::Make(cfg);
+  const auto world = sert::world::World::Make(sert::world::PresetScenario(preset));
   sert::world::Env env(world);
   auto policy = sert::planners::MakePlanner(planner, *world);
   int episode = 0;

@@ -9,10 +9,8 @@
 
 #include <bit>
 #include <memory>
-#include <string>
 #include <vector>
 
-#include "sert/core/config.h"
 #include "sert/core/malloc_tuning.h"
 #include "sert/core/rng.h"
 #include "sert/world/env.h"
@@ -26,10 +24,7 @@ using sert::world::Env;
 using sert::world::Move;
 
 std::shared_ptr<const sert::world::World> PresetWorld(const char* name) {
-  const std::string source = std::string("preset ") + name;
-  const auto cfg = sert::config::Read<sert::world::ScenarioConfig>(
-      sert::config::ParseToml(sert::world::FindPreset(name), source), source);
-  return sert::world::World::Make(cfg);
+  return sert::world::World::Make(sert::world::PresetScenario(name));
 }
 
 // Pre-drawn random numbers, cycled.

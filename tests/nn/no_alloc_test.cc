@@ -11,10 +11,8 @@
 #include <gtest/gtest.h>
 
 #include <cstddef>
-#include <string>
 #include <vector>
 
-#include "sert/core/config.h"
 #include "sert/nn/adam.h"
 #include "sert/nn/loss.h"
 #include "sert/nn/mixers.h"
@@ -186,10 +184,7 @@ TEST(NoAllocation, MixersForwardBackward) {
 // lookahead (Decide, on the first UAV's Act) and every UAV's move allocate nothing.
 TEST(NoAllocation, RolloutPlannerStep) {
   SERT_SKIP_WHERE_THE_SANITIZER_OWNS_MALLOC();
-  const std::string source = "preset paper-large";
-  const auto cfg = config::Read<world::ScenarioConfig>(
-      config::ParseToml(world::FindPreset("paper-large"), source), source);
-  world::Env env(world::World::Make(cfg));
+  world::Env env(world::World::Make(world::PresetScenario("paper-large")));
   planners::GreedyRolloutPolicy planner;
   env.Reset(planners::EpisodeSeed(1, 0));
   planner.BeginEpisode(env, planners::PolicySeed(planners::EpisodeSeed(1, 0)));

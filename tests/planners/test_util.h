@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "sert/core/config.h"
 #include "sert/planners/coordination.h"
 #include "sert/planners/grid_search.h"
 #include "sert/planners/rollout.h"
@@ -22,9 +21,7 @@
 namespace sert::planners::test {
 
 inline world::ScenarioConfig PresetConfig(const std::string& name) {
-  const std::string source = "preset " + name;
-  return config::Read<world::ScenarioConfig>(config::ParseToml(world::FindPreset(name), source),
-                                             source);
+  return world::PresetScenario(name);
 }
 
 // A file with `text` in a fresh folder of the test's own.

@@ -69,10 +69,7 @@ inline Env MakeEnv(const ScenarioConfig& cfg, uint64_t seed = 1) {
   return env;
 }
 
-inline ScenarioConfig PresetConfig(std::string_view name) {
-  const std::string source = fmt::format("preset {}", name);
-  return config::Read<ScenarioConfig>(config::ParseToml(FindPreset(name), source), source);
-}
+inline ScenarioConfig PresetConfig(std::string_view name) { return PresetScenario(name); }
 
 // Steps with `joint` (one move per UAV; entries of failed UAVs are ignored).
 inline float StepJoint(Env& env, std::vector<Move> joint) {

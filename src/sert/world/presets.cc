@@ -1,6 +1,9 @@
 // Scenario presets (see presets.h).
 #include "sert/world/presets.h"
 
+#include <string>
+
+#include "sert/core/config.h"
 #include "sert/core/error.h"
 
 namespace sert::world {
@@ -82,6 +85,11 @@ std::string_view FindPreset(std::string_view name) {
     known += (known.empty() ? "" : ", ") + std::string(p.name);
   }
   ThrowInput("unknown preset '{}' (known presets: {})", name, known);
+}
+
+ScenarioConfig PresetScenario(std::string_view name) {
+  const std::string source = "preset " + std::string(name);
+  return config::Read<ScenarioConfig>(config::ParseToml(FindPreset(name), source), source);
 }
 
 }  // namespace sert::world

@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "sert/world/scenario.h"
+
 namespace sert::world {
 
 struct Preset {
@@ -24,5 +26,8 @@ struct Preset {
 const std::vector<Preset>& ScenarioPresets();
 // The preset's TOML text; throws InputError listing the known names.
 std::string_view FindPreset(std::string_view name);
+// The preset's scenario, read and checked as a scenario file named "preset NAME" would be
+// (no overrides; callers that apply --set keys parse FindPreset's text themselves).
+ScenarioConfig PresetScenario(std::string_view name);
 
 }  // namespace sert::world
