@@ -15,12 +15,12 @@
 #include <algorithm>
 #include <vector>
 
-#include "sert/core/malloc_tuning.h"
 #include "sert/core/rng.h"
 #include "sert/nn/adam.h"
 #include "sert/nn/loss.h"
 #include "sert/nn/mixers.h"
 #include "sert/nn/mlp.h"
+#include "bench_main.h"
 
 namespace sert::nn {
 namespace {
@@ -173,11 +173,4 @@ BENCHMARK(BM_SertMixerStep)
 }  // namespace
 }  // namespace sert::nn
 
-int main(int argc, char** argv) {
-  sert::SetMallocTunables();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return sert::bench::RunBenchmarks(argc, argv); }

@@ -10,12 +10,12 @@
 
 #include <memory>
 
-#include "sert/core/malloc_tuning.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 #include "sert/world/presets.h"
 #include "sert/world/world.h"
+#include "bench_main.h"
 
 namespace {
 
@@ -47,11 +47,4 @@ BENCHMARK_CAPTURE(BM_PlannerEpisode, large_greedy, "paper-large", "greedy")
 BENCHMARK_CAPTURE(BM_PlannerEpisode, large_rollout, "paper-large", "rollout")
     ->Unit(benchmark::kMillisecond);
 
-int main(int argc, char** argv) {
-  sert::SetMallocTunables();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return sert::bench::RunBenchmarks(argc, argv); }

@@ -32,13 +32,13 @@
 
 #include "sert/agents/learner.h"
 #include "sert/agents/learner_config.h"
-#include "sert/core/malloc_tuning.h"
 #include "sert/planners/planner.h"
 #include "sert/replay/transition_store.h"
 #include "sert/train/demonstrations.h"
 #include "sert/train/run_config.h"
 #include "sert/world/env.h"
 #include "sert/world/world.h"
+#include "bench_main.h"
 
 namespace sert {
 namespace {
@@ -212,10 +212,4 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_dagger, "paper-large"
 }  // namespace
 }  // namespace sert
 
-int main(int argc, char** argv) {
-  sert::SetMallocTunables();
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return sert::bench::RunBenchmarks(argc, argv); }

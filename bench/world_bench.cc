@@ -11,12 +11,12 @@
 #include <memory>
 #include <vector>
 
-#include "sert/core/malloc_tuning.h"
 #include "sert/core/rng.h"
 #include "sert/world/env.h"
 #include "sert/world/observation.h"
 #include "sert/world/presets.h"
 #include "sert/world/world.h"
+#include "bench_main.h"
 
 namespace {
 
@@ -153,11 +153,4 @@ BENCHMARK_CAPTURE(BM_EncodeGlobal, 15x15_5uav, "paper-large");
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  sert::SetMallocTunables();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return sert::bench::RunBenchmarks(argc, argv); }
