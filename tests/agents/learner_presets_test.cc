@@ -2,6 +2,8 @@
 // `tuned` reads through the schema, and a preset never overrides a key the config gives.
 #include <gtest/gtest.h>
 
+#include <string_view>
+
 #include "sert/agents/learner_config.h"
 #include "sert/agents/learner_presets.h"
 #include "sert/core/config.h"
@@ -20,16 +22,19 @@ struct OnlyLearner {
 
 LearnerConfig Read(const toml::table& t) { return config::Read<OnlyLearner>(t, "test").learner; }
 
-TEST(LearnerPresets, PaperIsTheDefaults) {
+// The learner config of preset `name` over an empty config.
+LearnerConfig PresetLearner(std::string_view name) {
   toml::table t;
-  ApplyLearnerPreset(t, "paper");
-  EXPECT_EQ(config::ToToml(Read(t)), config::ToToml(LearnerConfig{}));
+  ApplyLearnerPreset(t, name);
+  return Read(t);
+}
+
+TEST(LearnerPresets, PaperIsTheDefaults) {
+  EXPECT_EQ(config::ToToml(PresetLearner("paper")), config::ToToml(LearnerConfig{}));
 }
 
 TEST(LearnerPresets, TunedSetsItsKeys) {
-  toml::table t;
-  ApplyLearnerPreset(t, "tuned");
-  const LearnerConfig c = Read(t);
+  const LearnerConfig c = PresetLearner("tuned");
   EXPECT_EQ(c.observation, "egocentric");
   EXPECT_EQ(c.lambda_value, "per_uav");
   EXPECT_TRUE(c.double_q);
@@ -51,12 +56,8 @@ void ExpectStrongBesidesTheDemonstrationKeys(LearnerConfig strong, const Learner
 }
 
 TEST(LearnerPresets, StrongDemosIsStrongPlusTheDemonstrationKeys) {
-  toml::table a;
-  ApplyLearnerPreset(a, "strong");
-  toml::table b;
-  ApplyLearnerPreset(b, "strong-demos");
-  const LearnerConfig strong = Read(a);
-  const LearnerConfig demos = Read(b);
+  const LearnerConfig strong = PresetLearner("strong");
+  const LearnerConfig demos = PresetLearner("strong-demos");
   EXPECT_EQ(demos.demonstrations, "greedy");
   EXPECT_EQ(demos.demo_episodes, 200);
   EXPECT_DOUBLE_EQ(demos.demo_fraction, 0.25);
@@ -66,12 +67,8 @@ TEST(LearnerPresets, StrongDemosIsStrongPlusTheDemonstrationKeys) {
 }
 
 TEST(LearnerPresets, StrongExactIsStrongPlusExactPlannerDemonstrations) {
-  toml::table a;
-  ApplyLearnerPreset(a, "strong");
-  toml::table b;
-  ApplyLearnerPreset(b, "strong-exact");
-  const LearnerConfig strong = Read(a);
-  const LearnerConfig exact = Read(b);
+  const LearnerConfig strong = PresetLearner("strong");
+  const LearnerConfig exact = PresetLearner("strong-exact");
   EXPECT_EQ(exact.demonstrations, "optimal-online");
   EXPECT_EQ(exact.demo_episodes, 6000);
   EXPECT_DOUBLE_EQ(exact.demo_fraction, 0.9);
@@ -81,12 +78,8 @@ TEST(LearnerPresets, StrongExactIsStrongPlusExactPlannerDemonstrations) {
 }
 
 TEST(LearnerPresets, StrongRolloutIsStrongPlusRolloutDemonstrationsAndSparserUpdates) {
-  toml::table a;
-  ApplyLearnerPreset(a, "strong");
-  toml::table b;
-  ApplyLearnerPreset(b, "strong-rollout");
-  LearnerConfig strong = Read(a);
-  const LearnerConfig rollout = Read(b);
+  LearnerConfig strong = PresetLearner("strong");
+  const LearnerConfig rollout = PresetLearner("strong-rollout");
   EXPECT_EQ(rollout.demonstrations, "rollout");
   EXPECT_EQ(rollout.demo_episodes, 1000);
   EXPECT_DOUBLE_EQ(rollout.demo_fraction, 0.9);
@@ -99,12 +92,8 @@ TEST(LearnerPresets, StrongRolloutIsStrongPlusRolloutDemonstrationsAndSparserUpd
 }
 
 TEST(LearnerPresets, StrongDaggerIsStrongRolloutPlusLabelsOnHalfOfEachBatch) {
-  toml::table a;
-  ApplyLearnerPreset(a, "strong-rollout");
-  toml::table b;
-  ApplyLearnerPreset(b, "strong-dagger");
-  LearnerConfig rollout = Read(a);
-  const LearnerConfig dagger = Read(b);
+  LearnerConfig rollout = PresetLearner("strong-rollout");
+  const LearnerConfig dagger = PresetLearner("strong-dagger");
   EXPECT_TRUE(dagger.expert_labels);
   EXPECT_FALSE(rollout.expert_labels);
   EXPECT_DOUBLE_EQ(dagger.demo_fraction, 0.5);
