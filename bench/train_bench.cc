@@ -69,9 +69,8 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
     if (teacher) teacher->BeginEpisode(env, seed);
   };
   auto label = [&](int i) {
-    if (!teacher) return;
-    const world::Move m = teacher->Act(env, i);
-    if ((env.LegalMask(i) >> static_cast<int>(m) & 1) != 0) store.Label(i, m);
+    world::Move m{};
+    if (teacher && train::TeacherMove(*teacher, env, i, m)) store.Label(i, m);
   };
   auto env_step = [&](double epsilon, bool train) {
     if (env.done()) reset(100 + episode++);

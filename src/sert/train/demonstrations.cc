@@ -64,4 +64,13 @@ DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
   return stats;
 }
 
+bool TeacherMove(world::Policy& teacher, const world::Env& env, int uav, world::Move& move) {
+  try {
+    move = teacher.Act(env, uav);
+  } catch (const InputError&) {
+    return false;
+  }
+  return (env.LegalMask(uav) >> static_cast<int>(move) & 1) != 0;
+}
+
 }  // namespace sert::train

@@ -12,6 +12,8 @@
 
 #include "sert/agents/learner_config.h"
 #include "sert/replay/transition_store.h"
+#include "sert/world/env.h"
+#include "sert/world/policy.h"
 #include "sert/world/world.h"
 
 namespace sert::train {
@@ -33,5 +35,11 @@ DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
 // instance past the exact search's limits is an InputError naming learner.demonstrations.
 void CheckDemonstrations(const agents::LearnerConfig& cfg,
                          const std::shared_ptr<const world::World>& world, uint64_t seed);
+
+// The demonstrating planner's move for UAV `uav` in a live episode (learner.expert_labels and
+// expert_mix); false when it has none to give (the exact planners refuse a state with no
+// covering plan left within the endurance) or gives one the UAV may not make, and the learner
+// flies that step unlabelled.
+bool TeacherMove(world::Policy& teacher, const world::Env& env, int uav, world::Move& move);
 
 }  // namespace sert::train

@@ -202,7 +202,8 @@ class Loop {
             // own stream), before the UAV chooses, so that it sees what the UAV sees.
             const bool mixed = mix > 0 && mix_rng.Uniform() < mix;
             world::Move taught{};
-            const bool taught_ok = (lc.expert_labels || mixed) && TeacherMove(i, taught);
+            const bool taught_ok =
+                (lc.expert_labels || mixed) && TeacherMove(*teacher_, env_, i, taught);
             if (lc.expert_labels && taught_ok) store_.Label(i, taught);
             world::Move move{};
             if (mixed && taught_ok) {
@@ -279,18 +280,6 @@ class Loop {
   }
 
  private:
-  // The demonstrating planner's move for UAV `i`; false when it has none to give (the exact
-  // planners refuse a state with no covering plan left within the endurance), and the learner
-  // flies that step.
-  bool TeacherMove(int i, world::Move& move) {
-    try {
-      move = teacher_->Act(env_, i);
-    } catch (const InputError&) {
-      return false;
-    }
-    return (env_.LegalMask(i) >> static_cast<int>(move) & 1) != 0;
-  }
-
   double SuccessRate() const {
     if (loop_.recent_success.empty()) return 0;
     int s = 0;
