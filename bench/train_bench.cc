@@ -56,7 +56,8 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
   world::Env env(world);
   auto learner = agents::MakeLearner(cfg.learner, cfg.replay, *world, 1, threads);
   replay::TransitionStore store(world->rows(), world->cols(), world->num_uavs(),
-                                cfg.replay.capacity, learner->obs_kind(), learner->obs_frame());
+                                cfg.replay.capacity, learner->obs_kind(), learner->obs_frame(),
+                                cfg.learner.UsesMarginCosts());
   Rng rng(2);
   uint64_t episode = 0;
   // learner.expert_labels: the planner labels every UAV-step, as in the trainer.
@@ -70,7 +71,12 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
   };
   auto label = [&](int i) {
     world::Move m{};
-    if (teacher && train::TeacherMove(*teacher, env, i, m)) store.Label(i, m);
+    if (!teacher || !train::TeacherMove(*teacher, env, i, m)) return;
+    store.Label(i, m);
+    std::array<int, world::kNumMoves> extra{};
+    if (store.move_steps() && train::TeacherExtraSteps(*teacher, i, m, extra)) {
+      store.LabelSteps(i, extra);
+    }
   };
   auto env_step = [&](double epsilon, bool train) {
     if (env.done()) reset(100 + episode++);

@@ -205,13 +205,20 @@ TEST(SharedNStep, MarginLossOnDemonstrationsDuringPretraining) {
 // 1, 1-step returns) on `store`, a 3 x 3 grid's with 2 UAVs, ring transitions only: its
 // stats, and the margins (MarginsOn) its batch of one can take, from its weights before the
 // step.
+// With `margin_costs` (not "none") the margins are MarginsWithCostsOn's.
+std::vector<double> MarginsWithCostsOn(SharedNet& online, const replay::TransitionStore& s,
+                                       int64_t end, const std::string& margin_costs);
 std::pair<TrainStats, std::vector<double>> OneTrainStepsMargins(
-    const world::World& world, const replay::TransitionStore& store, const world::Env& env) {
+    const world::World& world, const replay::TransitionStore& store, const world::Env& env,
+    const std::string& margin_costs = "none") {
   LearnerConfig cfg = SharedConfig();
   cfg.n_step = 1;
-  cfg.demonstrations = "greedy";  // the planner whose moves flag or label the transitions
+  // The planner whose moves flag or label the transitions (the rollout planner's foreseen
+  // steps with margin_costs).
+  cfg.demonstrations = margin_costs == "none" ? "greedy" : "rollout";
   cfg.margin = 0.8;
   cfg.margin_weight = 1.0;
+  cfg.margin_costs = margin_costs;
   auto learner = MakeLearner(cfg, TinyReplay("shared_uniform"), world, 3, 1);
   const auto sizes = SharedSizes(cfg, 3, 3);
   TempDir dir;
@@ -219,8 +226,44 @@ std::pair<TrainStats, std::vector<double>> OneTrainStepsMargins(
   learner->SaveState(path);
   const SafetensorsFile file = ReadSafetensors(path);
   SharedNet online(file, path, false, sizes);
-  std::vector<double> margins = MarginsOn(online, store, store.capacity_groups());
+  std::vector<double> margins =
+      margin_costs == "none"
+          ? MarginsOn(online, store, store.capacity_groups())
+          : MarginsWithCostsOn(online, store, store.capacity_groups(), margin_costs);
   return {learner->TrainStep(store, env), std::move(margins)};
+}
+
+// learner.margin_costs: the label is a set, a_E and the legal moves the planner foresaw
+// finishing as soon (l = 0), and the margin is max(0, max_{a outside} [Q(a) + l(a)] −
+// max_{a in the set} Q(a)), with l(a) = 0.8 · [extra > 0] ("ties") or 0.8 · extra ("steps"),
+// and 0.8 for a move without foreseen steps.
+std::vector<double> MarginsWithCostsOn(SharedNet& online, const replay::TransitionStore& s,
+                                       int64_t end, const std::string& margin_costs) {
+  std::vector<double> margins;
+  for (int64_t g = 0; g < end; ++g) {
+    if (!s.IsTransitionGroup(g)) continue;
+    for (int u = 0; u < 2; ++u) {
+      const auto q = online.Q(StoredLocal(s, g, u), u);
+      const int expert = s.ExpertAction(g, u);
+      const uint8_t legal = s.LegalMask(g, u);
+      double in_set = q[static_cast<size_t>(expert)];
+      double outside = -1e30;
+      for (int a = 0; a < 4; ++a) {
+        if ((legal >> a & 1) == 0 || a == expert) continue;
+        const int extra = s.ExtraSteps(g, u, a);
+        const double l = extra < 0                ? 0.8
+                         : margin_costs == "ties" ? (extra > 0 ? 0.8 : 0.0)
+                                                  : 0.8 * extra;
+        if (l == 0) {
+          in_set = std::max(in_set, static_cast<double>(q[static_cast<size_t>(a)]));
+        } else {
+          outside = std::max(outside, q[static_cast<size_t>(a)] + l);
+        }
+      }
+      margins.push_back(std::max(0.0, outside - in_set));
+    }
+  }
+  return margins;
 }
 
 TEST(SharedNStep, MarginLossOnTheLearnersOwnTransitionsThePlannerFlew) {
@@ -285,6 +328,41 @@ TEST(SharedNStep, MarginLossOnThePlannersLabelsOfTheLearnersOwnTransitions) {
   ASSERT_GT(relabelled, 0);
   const auto [got, margins] = OneTrainStepsMargins(*world, store, env);
   EXPECT_TRUE(MatchesOne(got.margin_loss, margins)) << got.margin_loss;
+}
+
+TEST(SharedNStep, MarginLossWithThePlannersForeseenStepsTakesTiesAsLabels) {
+  // learner.margin_costs: labelled transitions keep the rollout planner's foreseen steps per
+  // move (here drawn: 0 a tie, 1-3 more, -1 unknown); "ties" and "steps" each give a loss that
+  // only the set-valued margin matches, and a transition whose other moves all tie has none.
+  for (const char* costs : {"ties", "steps"}) {
+    auto world = testing::MakeTestWorld(3, 3, 2);
+    world::Env env(world);
+    replay::TransitionStore store(3, 3, 2, 4000, world::ObsKind::kLocal, {}, true);
+    Rng rng(11);
+    env.Reset(40);
+    int ties = 0;
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < 2; ++i) {
+        store.Stage(env, i);
+        const world::Move flown = testing::RandomLegalMove(env, i, rng);
+        store.Label(i, flown);
+        std::array<int, world::kNumMoves> extra{};
+        for (int a = 0; a < 4; ++a) {
+          extra[static_cast<size_t>(a)] =
+              a == static_cast<int>(flown) ? 0 : static_cast<int>(rng.UniformInt(5)) - 1;
+          ties += a != static_cast<int>(flown) && extra[static_cast<size_t>(a)] == 0 ? 1 : 0;
+        }
+        store.LabelSteps(i, extra);
+        env.Choose(i, flown);
+      }
+      env.Step();
+      store.Commit(env);
+    }
+    ASSERT_FALSE(env.done());
+    ASSERT_GT(ties, 0);
+    const auto [got, margins] = OneTrainStepsMargins(*world, store, env, costs);
+    EXPECT_TRUE(MatchesOne(got.margin_loss, margins)) << costs << " " << got.margin_loss;
+  }
 }
 
 TEST(SharedNStep, SharedLearnerIsThreadInvariantAndRoundTripsItsState) {

@@ -440,6 +440,8 @@ void ExpectSameStore(const TransitionStore& a, const TransitionStore& b) {
       EXPECT_EQ(a.LegalMask(g, u), b.LegalMask(g, u));
       EXPECT_EQ(a.Expert(g, u), b.Expert(g, u));
       EXPECT_EQ(a.ExpertAction(g, u), b.ExpertAction(g, u));
+      for (int m = 0; m < world::kNumMoves; ++m)
+        EXPECT_EQ(a.ExtraSteps(g, u, m), b.ExtraSteps(g, u, m));
       EXPECT_EQ(StoredLocal(a, g, u), StoredLocal(b, g, u));
     }
   }
@@ -528,6 +530,55 @@ TEST(TransitionStoreTest, LabelsKeepThePlannersMoveBesideTheMoveFlown) {
   TransitionStore loaded(5, 5, 2, 2 * 200, world::ObsKind::kLocal);
   loaded.Load(saved.data(), saved.size(), "ckpt/replay.bin");
   ExpectSameStore(store, loaded);
+}
+
+TEST(TransitionStoreTest, MoveStepsKeepThePlannersForeseenStepsPerMove) {
+  // learner.margin_costs: a store made with move_steps keeps, per UAV-transition, four
+  // foreseen-steps nibbles beside the label (0-14, more stored as 14, -1 unknown); a
+  // transition without LabelSteps, and every transition of a store without them, reads -1.
+  // They survive a checkpoint, and a store of the other kind refuses it.
+  auto world = MakeTestWorld(5, 5, 2);
+  Env env(world);
+  env.Reset(6);
+  TransitionStore store(5, 5, 2, 2 * 200, world::ObsKind::kLocal, {}, true);
+  TransitionStore plain(5, 5, 2, 2 * 200, world::ObsKind::kLocal);
+  EXPECT_TRUE(store.move_steps());
+  EXPECT_FALSE(plain.move_steps());
+  EXPECT_EQ(TransitionStore::BytesPerTransition(5, 5, 2, true),
+            TransitionStore::BytesPerTransition(5, 5, 2) + 2);
+  Rng rng(8);
+  std::vector<std::pair<int64_t, std::array<int, 4>>> labelled;
+  for (int t = 0; t < 12 && !env.done(); ++t) {
+    std::array<int, 4> extra{};
+    for (int m = 0; m < 4; ++m) extra[static_cast<size_t>(m)] = (t + 5 * m) % 18 - 1;
+    for (int i = 0; i < 2; ++i) {
+      store.Stage(env, i);
+      plain.Stage(env, i);
+      if (i == 0) store.LabelSteps(0, extra);
+      const world::Move m = RandomLegalMove(env, i, rng);
+      env.Choose(i, m);
+    }
+    env.Step();
+    store.Commit(env);
+    plain.Commit(env);
+    labelled.push_back({store.newest_group(), extra});
+  }
+  ASSERT_GE(labelled.size(), 8u);
+  for (const auto& [group, extra] : labelled) {
+    for (int m = 0; m < 4; ++m) {
+      const int want = std::min(extra[static_cast<size_t>(m)], TransitionStore::kMaxExtraSteps);
+      EXPECT_EQ(store.ExtraSteps(group, 0, m), want) << group << " move " << m;
+      EXPECT_EQ(store.ExtraSteps(group, 1, m), -1) << group << " move " << m;
+      EXPECT_EQ(plain.ExtraSteps(group, 0, m), -1) << group << " move " << m;
+    }
+  }
+  std::vector<uint8_t> saved;
+  store.Save(saved);
+  TransitionStore loaded(5, 5, 2, 2 * 200, world::ObsKind::kLocal, {}, true);
+  loaded.Load(saved.data(), saved.size(), "ckpt/replay.bin");
+  ExpectSameStore(store, loaded);
+  TransitionStore other(5, 5, 2, 2 * 200, world::ObsKind::kLocal);
+  EXPECT_THROW(other.Load(saved.data(), saved.size(), "ckpt/replay.bin"), InputError);
 }
 
 TEST(TransitionStoreTest, SaveLoadRoundTripIsExact) {

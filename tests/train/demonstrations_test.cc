@@ -57,5 +57,45 @@ TEST(Demonstrations, AnExactPlannerPastItsLimitsIsRefusedNamingTheKey) {
   CheckDemonstrations(cfg.learner, world::World::Make(cfg.scenario), 1);
 }
 
+TEST(Demonstrations, RolloutDemonstrationsKeepTheStepsItForesawAfterEachMove) {
+  // learner.margin_costs: with a store made with move_steps, each demonstrated UAV-step of the
+  // rollout planner keeps the steps more than its move's that its lookahead foresaw after each
+  // move: 0 for the move flown (the demonstration), >= 0 or -1 (not simulated) for the others,
+  // and some step has a move foreseen to be slower. Another planner gives none.
+  RunConfig cfg = PresetRunConfig("paper-small", "strong-dagger");
+  cfg.learner.demo_episodes = 3;
+  cfg.learner.margin_costs = "steps";
+  auto world = world::World::Make(cfg.scenario);
+  replay::TransitionStore store(world->rows(), world->cols(), world->num_uavs(), 1000,
+                                world::ObsKind::kLocal, cfg.learner.Frame(), true);
+  const DemonstrationStats stats = RecordDemonstrations(cfg.learner, world, 9, store);
+  ASSERT_GT(stats.transitions, 0);
+  int known = 0, slower = 0;
+  for (int64_t g = 0; g < store.pinned_groups(); ++g) {
+    if (!store.IsTransitionGroup(g)) continue;
+    for (int u = 0; u < store.uavs(); ++u) {
+      if (!store.Alive(g, u)) continue;
+      const int flown = store.Action(g, u);
+      const int own = store.ExtraSteps(g, u, flown);
+      if (own < 0) continue;  // a back-off or fallback move: a plain demonstration
+      ++known;
+      EXPECT_EQ(own, 0) << "group " << g << " UAV " << u;
+      for (int m = 0; m < world::kNumMoves; ++m) {
+        EXPECT_GE(store.ExtraSteps(g, u, m), -1);
+        slower += store.ExtraSteps(g, u, m) > 0 ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(known, stats.transitions);  // most UAV-steps (2 per step) have them
+  EXPECT_GT(slower, 0);
+  // The greedy planner has no lookahead.
+  world::Env env(world);
+  env.Reset(5);
+  auto greedy = planners::MakePlanner("greedy", *world);
+  greedy->BeginEpisode(env, 5);
+  std::array<int, world::kNumMoves> extra{};
+  EXPECT_FALSE(TeacherExtraSteps(*greedy, 0, greedy->Act(env, 0), extra));
+}
+
 }  // namespace
 }  // namespace sert::train

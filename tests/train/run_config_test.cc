@@ -99,6 +99,12 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
                   "not \"greedy+boustrophedon\""));
   EXPECT_TRUE(has(ReadError("demonstrations = \"greedy\"\nexpert_labels = true\nmargin_weight = 0"),
                   "learner.margin_weight must be positive"));
+  EXPECT_EQ(
+      ReadError("demonstrations = \"rollout\"\nexpert_labels = true\nmargin_costs = \"ties\""), "");
+  EXPECT_TRUE(has(ReadError("demonstrations = \"greedy\"\nmargin_costs = \"steps\""),
+                  "learner.margin_costs = \"steps\" needs the rollout planner's lookahead: "
+                  "learner.demonstrations must be \"rollout\", not \"greedy\""));
+  EXPECT_NE(ReadError("demonstrations = \"rollout\"\nmargin_costs = \"all\""), "");
   EXPECT_TRUE(has(ReadError("", "sampler = \"shared_uniform\"\nsimilarity_td = \"stored\""),
                   "replay.similarity_td"));
   EXPECT_TRUE(has(ReadError("algo = \"madqn\"", "sampler = \"prioritized\""), "replay.sampler"));

@@ -43,6 +43,12 @@
 //                           learner's move and given the large-margin loss: DAgger's labels
 //                           on the learner's own states (Ross et al. 2011), where expert_mix
 //                           labels only the states the planner flies from
+//   margin_costs = "none"   the large-margin loss's l(a_E, a) from the rollout planner's
+//                           lookahead (demonstrations = "rollout"), which simulates every move
+//                           to the episode's end: "none" margin on every other move (DQfD);
+//                           "ties" no margin on a move it foresees finishing as soon as a_E;
+//                           "steps" margin times the steps more it foresees (AggreVaTe's
+//                           cost-sensitive labels, Ross & Bagnell 2014)
 //   safe_moves = false      actions (and the bootstrap max) only over the moves the UAV does
 //                           not know to be blocked (world::SafeMoves): no deadlock of two UAVs
 //                           that pick the same cell step after step
@@ -105,6 +111,7 @@ struct LearnerConfig {
   double expert_mix = 0;
   int64_t expert_mix_steps = 0;
   bool expert_labels = false;
+  std::string margin_costs = "none";
   bool safe_moves = false;
 
   template <class V>
@@ -185,6 +192,11 @@ struct LearnerConfig {
     v.Optional("expert_labels", expert_labels, false,
                "the demonstrating planner labels every UAV-step the learner flies with its own "
                "move there, given the large-margin loss (DAgger)");
+    v.OptionalChoice("margin_costs", margin_costs, "none",
+                     "large-margin l(a_E, a) from the rollout planner's lookahead: none (margin "
+                     "on every other move), ties (none on a move foreseen to finish as soon), "
+                     "steps (margin times the steps more foreseen)",
+                     {"none", "ties", "steps"});
     v.Field("safe_moves", safe_moves,
             "act and bootstrap only over moves the UAV does not know to be blocked (a known "
             "obstacle, an earlier UAV's target, a swap), as the planners do");
@@ -201,6 +213,8 @@ struct LearnerConfig {
   }
   bool JointLoss() const { return algo == "qmix" || algo == "vdn"; }
   bool UsesDemonstrations() const { return demonstrations != "none"; }
+  // The replay keeps the rollout planner's foreseen steps per move (margin_costs).
+  bool UsesMarginCosts() const { return margin_costs != "none"; }
 };
 
 // Epsilon after `env_steps` environment steps.

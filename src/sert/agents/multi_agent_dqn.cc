@@ -57,6 +57,7 @@ class MultiAgentDqn final : public Learner {
               static_cast<float>(JointLossAlgo() ? cfg.qmix_lr : cfg.lr)),
         sampler_(cfg, rcfg_, n_, NumNets(cfg, n_), batch_, obs_kind(), seed) {
     if (cfg.lambda_value == "per_uav") v_scale_ = 1.0f / static_cast<float>(n_);
+    margin_costs_ = ParseMarginCosts(cfg.margin_costs);
     const int served = Served(cfg, n_);
     const int x_cols = std::max(3 * batch_, served * batch_);
     const int xn_cols = std::max({3 * batch_, served * union_cols_, batch_});
@@ -260,6 +261,7 @@ class MultiAgentDqn final : public Learner {
     t.margin = static_cast<float>(cfg_.margin);
     t.margin_weight =
         cfg_.UsesDemonstrations() ? static_cast<float>(MarginWeightAt(cfg_, train_steps_)) : 0.0f;
+    t.margin_costs = margin_costs_;
     t.weighted = rcfg_.sampler == "prioritized";
     return t;
   }
@@ -419,6 +421,7 @@ class MultiAgentDqn final : public Learner {
   long long train_steps_ = 0;
   nn::Matrix act_x_;
   float v_scale_ = 1.0f;  // 1 (joint) or 1/N (per_uav) on v_int in the primary target
+  MarginCosts margin_costs_ = MarginCosts::kNone;  // learner.margin_costs
   PhaseTimes times_;
 };
 

@@ -96,6 +96,13 @@ class Reader {
                                  list));
   }
 
+  // A Choice added after runs were made and published: read like Choice, written only when
+  // it differs from `unset` (as Optional).
+  void OptionalChoice(std::string_view key, std::string& value, std::string_view /*unset*/,
+                      std::string_view doc, std::initializer_list<std::string_view> choices) {
+    Choice(key, value, doc, choices);
+  }
+
   template <class T>
   void Table(std::string_view key, T& sub) {
     seen_.insert(std::string(key));
@@ -248,6 +255,10 @@ class Writer {
   void Optional(std::string_view key, const T& value, const T& unset, std::string_view doc,
                 Range range = {}) {
     if (!(value == unset)) Field(key, value, doc, range);
+  }
+  void OptionalChoice(std::string_view key, const std::string& value, std::string_view unset,
+                      std::string_view doc, std::initializer_list<std::string_view>) {
+    if (value != unset) Field(key, value, doc);
   }
   template <class T>
   void Table(std::string_view key, T& sub) {

@@ -42,6 +42,9 @@ static_assert(world::kNumMoves == 4, "the action byte holds a move in 2 bits");
 int ActionOffset(int cells, int uavs) { return cells + 4 * uavs + 2; }
 int FlagsOffset(int cells, int uavs) { return cells + 4 * uavs + 3; }
 int RewardOffset(int cells, int uavs) { return cells + 4 * uavs + 4; }
+// Move steps (stores made with move_steps): one nibble per move, 15 = unknown.
+int StepsOffset(int cells, int uavs) { return cells + 4 * uavs + 8; }
+constexpr uint8_t kNoSteps = 15;
 
 void PutPos(uint8_t* at, Pos p) {
   at[0] = p.Valid() ? static_cast<uint8_t>(p.row) : kNoByte;
@@ -132,8 +135,9 @@ struct TransitionStore::Slot {
 
 namespace {
 
-// Snapshot of UAV `uav` of `env` into `rec` (action, reward and episode flags left empty).
-void Snapshot(const Env& env, int uav, ObsKind kind, int cells, uint8_t* rec) {
+// Snapshot of UAV `uav` of `env` into `rec` (action, reward and episode flags left empty;
+// move steps, when the store keeps them, unknown).
+void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps, uint8_t* rec) {
   const int n = env.num_uavs();
   std::memcpy(rec, kind == ObsKind::kLocal ? env.cdm(uav) : env.self_cdm(uav),
               static_cast<size_t>(cells));
@@ -150,13 +154,23 @@ void Snapshot(const Env& env, int uav, ObsKind kind, int cells, uint8_t* rec) {
       static_cast<uint8_t>((env.alive(uav) ? kAlive : 0) | (env.connected(uav) ? kConnected : 0));
   const float zero = 0;
   std::memcpy(rec + RewardOffset(cells, n), &zero, sizeof zero);
+  if (move_steps) {
+    rec[StepsOffset(cells, n)] = kNoSteps | kNoSteps << 4;
+    rec[StepsOffset(cells, n) + 1] = kNoSteps | kNoSteps << 4;
+  }
 }
 
 }  // namespace
 
 TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind,
-                                 world::ObsSpec frame)
-    : rows_(rows), cols_(cols), cells_(rows * cols), uavs_(uavs), kind_(kind), frame_(frame) {
+                                 world::ObsSpec frame, bool move_steps)
+    : rows_(rows),
+      cols_(cols),
+      cells_(rows * cols),
+      uavs_(uavs),
+      kind_(kind),
+      move_steps_(move_steps),
+      frame_(frame) {
   if (rows < 1 || cols < 1 || rows > kMaxSide || cols > kMaxSide) {
     ThrowInput(
         "replay: a {}x{} grid does not fit the compact replay store (1 to {} cells per "
@@ -175,15 +189,16 @@ TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity,
     ThrowInput("replay.capacity = {} exceeds {} UAV-transitions", capacity,
                std::numeric_limits<uint32_t>::max());
   }
-  record_bytes_ = static_cast<int>(BytesPerTransition(rows, cols, uavs));
+  record_bytes_ = static_cast<int>(BytesPerTransition(rows, cols, uavs, move_steps));
   // Default-initialised on purpose: pages are touched only when first written.
   data_.reset(new uint8_t[static_cast<size_t>(capacity_groups_ * uavs_ * record_bytes_)]);
   staging_.assign(static_cast<size_t>(uavs_ * record_bytes_), 0);
   staged_.assign(static_cast<size_t>(uavs_), 0);
 }
 
-int64_t TransitionStore::BytesPerTransition(int rows, int cols, int uavs) {
-  return static_cast<int64_t>(rows) * cols + 4 * static_cast<int64_t>(uavs) + 8;
+int64_t TransitionStore::BytesPerTransition(int rows, int cols, int uavs, bool move_steps) {
+  return static_cast<int64_t>(rows) * cols + 4 * static_cast<int64_t>(uavs) + 8 +
+         (move_steps ? 2 : 0);
 }
 
 uint8_t* TransitionStore::Record(int64_t group, int uav) {
@@ -216,7 +231,8 @@ void TransitionStore::Stage(const Env& env, int uav) {
         max_steps_, max_steps);
   }
   max_steps_ = max_steps;
-  Snapshot(env, uav, kind_, cells_, &staging_[static_cast<size_t>(uav * record_bytes_)]);
+  Snapshot(env, uav, kind_, cells_, move_steps_,
+           &staging_[static_cast<size_t>(uav * record_bytes_)]);
   staged_[static_cast<size_t>(uav)] = 1;
 }
 
@@ -233,7 +249,7 @@ void TransitionStore::Commit(const Env& env) {
     } else {
       // A failed UAV: any valid snapshot will do, it is never sampled nor merged.
       SERT_CHECK(!s.acted);
-      Snapshot(env, i, kind_, cells_, rec);
+      Snapshot(env, i, kind_, cells_, move_steps_, rec);
       PutU16(rec + slot.step, static_cast<uint16_t>(group_step));
       rec[slot.flags] &= static_cast<uint8_t>(~kAlive);
     }
@@ -270,11 +286,23 @@ void TransitionStore::Label(int uav, world::Move expert) {
   action = static_cast<uint8_t>((action & 0xf0) | 4 | static_cast<int>(expert));
 }
 
+void TransitionStore::LabelSteps(int uav, const std::array<int, world::kNumMoves>& extra) {
+  SERT_CHECK(move_steps_ && uav >= 0 && uav < uavs_ && staged_[static_cast<size_t>(uav)] != 0);
+  uint8_t* at = &staging_[static_cast<size_t>(uav * record_bytes_ + StepsOffset(cells_, uavs_))];
+  for (int m = 0; m < world::kNumMoves; ++m) {
+    const int e = extra[static_cast<size_t>(m)];
+    const auto nibble = static_cast<uint8_t>(e < 0 ? kNoSteps : std::min(e, kMaxExtraSteps));
+    uint8_t& byte = at[m / 2];
+    byte = m % 2 == 0 ? static_cast<uint8_t>((byte & 0xf0) | nibble)
+                      : static_cast<uint8_t>((byte & 0x0f) | nibble << 4);
+  }
+}
+
 void TransitionStore::WriteFinalGroup(const Env& env) {
   const Slot slot = Slot::Of(cells_, uavs_);
   for (int i = 0; i < uavs_; ++i) {
     uint8_t* rec = &staging_[static_cast<size_t>(i * record_bytes_)];
-    Snapshot(env, i, kind_, cells_, rec);
+    Snapshot(env, i, kind_, cells_, move_steps_, rec);
     rec[slot.flags] |= kFinal;
   }
   WriteGroup(staging_.data());
@@ -467,6 +495,13 @@ int TransitionStore::Action(int64_t group, int uav) const {
 int TransitionStore::ExpertAction(int64_t group, int uav) const {
   const uint8_t byte = Record(group, uav)[ActionOffset(cells_, uavs_)];
   return ((byte & 3) + (byte >> 2 & 3)) & 3;
+}
+
+int TransitionStore::ExtraSteps(int64_t group, int uav, int move) const {
+  if (!move_steps_) return -1;
+  const uint8_t byte = Record(group, uav)[StepsOffset(cells_, uavs_) + move / 2];
+  const int nibble = move % 2 == 0 ? byte & 0x0f : byte >> 4;
+  return nibble == kNoSteps ? -1 : nibble;
 }
 
 bool TransitionStore::Expert(int64_t group, int uav) const {

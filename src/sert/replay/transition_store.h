@@ -14,10 +14,16 @@
 // for good, flagged kDemo, and the ring of agent experience runs over the rest; the uniform
 // draws (SampleGroup, SampleShared, SampleOwn) read the ring only, SampleDemo the prefix.
 //
-// Memory: cells + 4 * uavs + 8 bytes per UAV-transition, plus one final group per episode.
+// Move steps (learner.margin_costs): a store made with `move_steps` also keeps, per
+// UAV-transition, the steps more than its label's that the rollout planner's lookahead foresaw
+// after each move (LabelSteps, ExtraSteps), in 2 more bytes.
+//
+// Memory: cells + 4 * uavs + 8 bytes per UAV-transition (10 with move steps), plus one final
+// group per episode.
 // Grids are limited to 255 x 255 cells here (positions are stored as bytes).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -68,7 +74,7 @@ class TransitionStore {
   // `capacity` in UAV-transitions (rounded down to whole groups of `uavs`). `frame` only
   // says how EncodeLocal lays out the planes; the snapshots are the same for both frames.
   TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind,
-                  world::ObsSpec frame = {});
+                  world::ObsSpec frame = {}, bool move_steps = false);
 
   // ---- writing (the training loop) ----
   // Decision phase: snapshot UAV `uav` of `env` right before env.Choose(uav, ...), so that
@@ -84,6 +90,12 @@ class TransitionStore {
   // whatever move the UAV flies (DAgger's labels on the learner's own states,
   // learner.expert_labels): between its Stage and the Commit.
   void Label(int uav, world::Move expert);
+  // Keeps, beside UAV `uav`'s staged transition (a store made with move_steps), the steps more
+  // than its label's (or demonstrated move's) that the planner foresaw after each move:
+  // `extra[m]` >= 0 (stored up to kMaxExtraSteps), or -1 unknown. Between Stage and Commit;
+  // a transition without them reads -1 for every move.
+  void LabelSteps(int uav, const std::array<int, world::kNumMoves>& extra);
+  static constexpr int kMaxExtraSteps = 14;
 
   // ---- reading (samplers, learners) ----
   int uavs() const { return uavs_; }
@@ -133,6 +145,9 @@ class TransitionStore {
   // The action byte keeps the label as its offset from the action (bits 2-3), so that a
   // MarkExpert'ed or demonstrated transition, and any written before labels, reads offset 0.
   int ExpertAction(int64_t group, int uav) const;
+  bool move_steps() const { return move_steps_; }
+  // The LabelSteps of move `move` of a transition: -1 unknown (or a store without them).
+  int ExtraSteps(int64_t group, int uav, int move) const;
   float Reward(int64_t group, int uav) const;
   float JointReward(int64_t group) const;  // sum over alive UAVs
   bool Terminal(int64_t group) const;      // no bootstrap
@@ -151,7 +166,7 @@ class TransitionStore {
   uint8_t SafeMask(int64_t group, int uav) const;
 
   // Bytes of storage per UAV-transition (excluding the final groups).
-  static int64_t BytesPerTransition(int rows, int cols, int uavs);
+  static int64_t BytesPerTransition(int rows, int cols, int uavs, bool move_steps = false);
 
   // Serialisation for checkpoints (exact state, so a resumed run is identical).
   void Save(std::vector<uint8_t>& out) const;
@@ -173,6 +188,7 @@ class TransitionStore {
   int cells_;
   int uavs_;
   ObsKind kind_;
+  bool move_steps_ = false;
   world::ObsSpec frame_;
   int record_bytes_;
   int64_t capacity_groups_;

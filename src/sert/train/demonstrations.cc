@@ -1,7 +1,10 @@
 // Planner demonstrations in the replay store (see demonstrations.h).
 #include "sert/train/demonstrations.h"
 
+#include <algorithm>
+
 #include "sert/core/error.h"
+#include "sert/planners/greedy_rollout.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
@@ -49,7 +52,12 @@ DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
         for (int i = 0; i < env.num_uavs(); ++i) {
           if (!env.alive(i)) continue;
           store.Stage(env, i);
-          env.Choose(i, policy->Act(env, i));
+          const world::Move move = policy->Act(env, i);
+          std::array<int, world::kNumMoves> extra{};
+          if (store.move_steps() && TeacherExtraSteps(*policy, i, move, extra)) {
+            store.LabelSteps(i, extra);
+          }
+          env.Choose(i, move);
         }
         env.Step();
         policy->EndStep(env);
@@ -71,6 +79,20 @@ bool TeacherMove(world::Policy& teacher, const world::Env& env, int uav, world::
     return false;
   }
   return (env.LegalMask(uav) >> static_cast<int>(move) & 1) != 0;
+}
+
+bool TeacherExtraSteps(const world::Policy& teacher, int uav, world::Move label,
+                       std::array<int, world::kNumMoves>& extra) {
+  const auto* rollout = dynamic_cast<const planners::GreedyRolloutPolicy*>(&teacher);
+  if (rollout == nullptr) return false;
+  const auto& costs = rollout->costs(uav);
+  const int own = costs[static_cast<size_t>(label)].steps;
+  if (own < 0) return false;
+  for (int m = 0; m < world::kNumMoves; ++m) {
+    const int steps = costs[static_cast<size_t>(m)].steps;
+    extra[static_cast<size_t>(m)] = steps < 0 ? -1 : std::max(0, steps - own);
+  }
+  return true;
 }
 
 }  // namespace sert::train

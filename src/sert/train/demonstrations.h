@@ -7,6 +7,7 @@
 // p), e), so the demonstrations never repeat a training episode's seed.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 
@@ -41,5 +42,12 @@ void CheckDemonstrations(const agents::LearnerConfig& cfg,
 // covering plan left within the endurance) or gives one the UAV may not make, and the learner
 // flies that step unlabelled.
 bool TeacherMove(world::Policy& teacher, const world::Env& env, int uav, world::Move& move);
+
+// learner.margin_costs: after `teacher`'s Act for UAV `uav` returned `label`, the steps more
+// than the label's that its lookahead foresaw after each move (-1: a move it did not simulate);
+// false when the teacher is not the rollout planner or did not simulate the label (a back-off
+// or a fallback move), and the step keeps a plain label.
+bool TeacherExtraSteps(const world::Policy& teacher, int uav, world::Move label,
+                       std::array<int, world::kNumMoves>& extra);
 
 }  // namespace sert::train

@@ -44,6 +44,12 @@ void RunConfig::Validate(const std::string& source) const {
         "learner.expert_labels = true needs the large-margin loss that learns from the labels: "
         "learner.margin_weight must be positive (it is 0)");
   }
+  if (l.UsesMarginCosts() && l.demonstrations != "rollout") {
+    fail(
+        fmt::format("learner.margin_costs = \"{}\" needs the rollout planner's lookahead: "
+                    "learner.demonstrations must be \"rollout\", not \"{}\"",
+                    l.margin_costs, l.demonstrations));
+  }
   if (r.similarity_td == "stored" && r.sampler != "similarity") {
     fail(
         fmt::format("replay.similarity_td = \"stored\" needs replay.sampler = \"similarity\" "

@@ -106,7 +106,7 @@ class Loop {
         learner_(agents::MakeLearner(cfg_.learner, cfg_.replay, *world_,
                                      static_cast<uint64_t>(cfg_.train.seed), cfg_.train.threads)),
         store_(world_->rows(), world_->cols(), world_->num_uavs(), cfg_.replay.capacity,
-               learner_->obs_kind(), learner_->obs_frame()),
+               learner_->obs_kind(), learner_->obs_frame(), cfg_.learner.UsesMarginCosts()),
         act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {
     // learner.expert_mix: the demonstrating planner flies that share of the UAV-steps;
     // learner.expert_labels: it labels every UAV-step with its move there.
@@ -205,6 +205,11 @@ class Loop {
             const bool taught_ok =
                 (lc.expert_labels || mixed) && TeacherMove(*teacher_, env_, i, taught);
             if (lc.expert_labels && taught_ok) store_.Label(i, taught);
+            std::array<int, world::kNumMoves> extra{};
+            if (taught_ok && store_.move_steps() &&
+                TeacherExtraSteps(*teacher_, i, taught, extra)) {
+              store_.LabelSteps(i, extra);
+            }
             world::Move move{};
             if (mixed && taught_ok) {
               move = taught;
