@@ -5,18 +5,20 @@
 // per iteration is the time per environment step, wall clock, so that the 2-thread rows show
 // what the phase-parallel updates buy; the `paper` rows use the defaults of DESIGN.md §4,
 // `tuned` the preset of the committed paper-figure results, `strong` the default learner of
-// `sert train` (README "Learning"), `strong-rollout` with 100 of its rollout demonstration
+// `sert experiment` (README "Learning"), `strong-rollout` with 100 of its rollout demonstration
 // episodes pinned (a run pins 1000) and a training step every 8 env steps (the time per
 // iteration is then the mean over the steps with and without one), `strong-dagger` as
-// `strong-rollout` plus the rollout planner's label on every UAV-step (learner.expert_labels).
+// `strong-rollout` plus the rollout planner's label on every UAV-step (learner.expert_labels),
+// `strong-ties` (the default of `sert train`) as `strong-dagger` with the planner's foreseen
+// steps per move beside each label (learner.margin_costs).
 // The counters break one step down, in ms of wall time: teacher (the labelling planner's
 // moves), act (every UAV's ε-greedy choice), env (step and replay commit), sample
 // (batches with the similarity sampler's TD scoring), targets (bootstrap values, v_int), updates
 // (primaries and mixer), sync (soft target updates); and cpu_ms, the process CPU time per step.
 //
-// The strong-rollout and strong-dagger rows time the same env steps in every run (a fixed
-// count: 2000 on paper-small, 300 on paper-large, after the same warm-up from the same seeds),
-// so that two builds or the two rows compare the same work: the labelling planner's cost
+// The strong-rollout, strong-dagger and strong-ties rows time the same env steps in every run (a
+// fixed count: 2000 on paper-small, 300 on paper-large, after the same warm-up from the same
+// seeds), so that two builds or the two rows compare the same work: the labelling planner's cost
 // depends on the states it is asked about (here an untrained network's at ε = 0.1). The other
 // rows, at 3-35 ms per step, run for the bench's minimum time.
 //
@@ -181,6 +183,13 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_dagger, "paper-small", 
     ->Iterations(2000)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_ties, "paper-small", "strong-ties")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Iterations(2000)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_paper, "paper-large", "paper")
     ->Arg(1)
     ->Arg(2)
@@ -207,6 +216,13 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_rollout, "paper-large
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_dagger, "paper-large", "strong-dagger")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Iterations(300)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_ties, "paper-large", "strong-ties")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")

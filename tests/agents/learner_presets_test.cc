@@ -107,6 +107,15 @@ TEST(LearnerPresets, StrongDaggerIsStrongRolloutPlusLabelsOnHalfOfEachBatch) {
   EXPECT_EQ(dagger.margin_decay_steps, rollout.margin_decay_steps);
 }
 
+TEST(LearnerPresets, StrongTiesIsStrongDaggerWithTheMarginSparingTies) {
+  LearnerConfig dagger = PresetLearner("strong-dagger");
+  const LearnerConfig ties = PresetLearner("strong-ties");
+  EXPECT_EQ(ties.margin_costs, "ties");
+  EXPECT_EQ(dagger.margin_costs, "none");
+  dagger.margin_costs = ties.margin_costs;
+  EXPECT_EQ(config::ToToml(dagger), config::ToToml(ties));
+}
+
 TEST(LearnerPresets, TheConfigsOwnKeysWin) {
   toml::table t = config::ParseToml("[learner]\ntau = 0.25\nalgo = \"qmix\"\n", "test");
   ApplyLearnerPreset(t, "tuned");

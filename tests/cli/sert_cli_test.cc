@@ -219,8 +219,8 @@ TEST_F(SertCli, SeedsOutOfRangeAreRefusedNotWrapped) {
   ExpectInputError("train --preset paper-small --seed -1 --out r", "--seed = '-1'");
 }
 
-TEST_F(SertCli, TrainUsesTheStrongRolloutLearnerUnlessAPresetIsNamed) {
-  // No --learner-preset: the default preset (strong-rollout; strong for qmix and vdn, which
+TEST_F(SertCli, TrainUsesTheStrongTiesLearnerUnlessAPresetIsNamed) {
+  // No --learner-preset: the default preset (strong-ties; strong for qmix and vdn, which
   // cannot take demonstrations); `paper` keeps Table 1's values. No training step runs
   // (learning_starts) and the demonstrations are cut short: the test is about the config
   // (fast under ASan).
@@ -228,13 +228,14 @@ TEST_F(SertCli, TrainUsesTheStrongRolloutLearnerUnlessAPresetIsNamed) {
       " --set learner.learning_starts=100000 --set learner.demo_episodes=1 "
       "--set learner.pretrain_steps=1 ";
   ASSERT_EQ(Run("train --preset paper-small --episodes 2 --seed 1 --out d" + quick), 0) << err_;
-  EXPECT_THAT(out_, HasSubstr("learner preset strong-dagger"));
+  EXPECT_THAT(out_, HasSubstr("learner preset strong-ties"));
   const std::string d = Slurp(dir_ / "d" / "config.toml");
   EXPECT_THAT(d, HasSubstr("observation = 'window'"));
   EXPECT_THAT(d, HasSubstr("shared_network = true"));
   EXPECT_THAT(d, HasSubstr("demonstrations = 'rollout'"));
   EXPECT_THAT(d, HasSubstr("expert_labels = true"));
   EXPECT_THAT(d, HasSubstr("train_every = 8"));
+  EXPECT_THAT(d, HasSubstr("margin_costs = 'ties'"));
   ASSERT_EQ(Run("train --preset paper-small --algo qmix --episodes 2 --seed 1 --out q "
                 "--set learner.learning_starts=100000"),
             0)
@@ -268,13 +269,14 @@ TEST_F(SertCli, TheCommittedModelsEvaluate) {
   const std::string large = std::string(SERT_SOURCE_DIR) + "/models/paper-large-strong";
   ASSERT_EQ(Run("eval --run " + large + " --episodes 5 --seed 1 --out l"), 0) << err_;
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
-  // models/paper-large and models/paper-small-dagger: the default learner, strong-dagger
-  // (demonstrations of the rollout planner and its labels); paper-large-rollout and
-  // paper-small-rollout: strong-rollout (the demonstrations alone); flown with the loop guard
-  // as README shows.
+  // models/paper-large and models/paper-small-ties: the default learner, strong-ties
+  // (demonstrations of the rollout planner and its tie-aware labels); paper-small-dagger:
+  // strong-dagger (its plain labels); paper-large-rollout and paper-small-rollout:
+  // strong-rollout (the demonstrations alone); flown with the loop guard as README shows.
   for (const auto& [model, episodes, seed] :
-       {std::tuple{"paper-large", 5, 1}, std::tuple{"paper-small-dagger", 20, 7},
-        std::tuple{"paper-large-rollout", 5, 1}, std::tuple{"paper-small-rollout", 20, 7}}) {
+       {std::tuple{"paper-large", 5, 1}, std::tuple{"paper-small-ties", 20, 7},
+        std::tuple{"paper-small-dagger", 20, 7}, std::tuple{"paper-large-rollout", 5, 1},
+        std::tuple{"paper-small-rollout", 20, 7}}) {
     const std::string dir = std::string(SERT_SOURCE_DIR) + "/models/" + model;
     ASSERT_EQ(Run(fmt::format("eval --run {} --episodes {} --seed {} --loop-guard --out r-{}", dir,
                               episodes, seed, model)),

@@ -73,6 +73,13 @@ demo_fraction = 0.5
 expert_labels = true
 )";
 
+// strong-ties: strong-dagger with the rollout planner's foreseen steps beside each label, so
+// that the margin spares a move it foresees finishing as soon as its label
+// (learner.margin_costs; docs/results/learning-strong "`strong-ties`").
+constexpr std::string_view kTiesKeys = R"(
+margin_costs = "ties"
+)";
+
 }  // namespace
 
 const std::vector<LearnerPreset>& LearnerPresets() {
@@ -82,6 +89,7 @@ const std::vector<LearnerPreset>& LearnerPresets() {
       std::string(kStrongKeys) + std::string(kRolloutDemoKeys) + std::string(kRolloutOnlyKeys);
   static const std::string strong_dagger =
       std::string(kStrongKeys) + std::string(kRolloutDemoKeys) + std::string(kDaggerKeys);
+  static const std::string strong_ties = strong_dagger + std::string(kTiesKeys);
   static const std::vector<LearnerPreset> kPresets = {
       {"paper", "paper Table 1 / DESIGN.md 4 exactly (the defaults)", ""},
       {"tuned",
@@ -97,7 +105,7 @@ double_q = true
 )"},
       {"strong",
        "tuned, plus a fixed-size window observation, one network shared by the UAVs, 5-step "
-       "returns and safe moves (the default)",
+       "returns and safe moves (the default of sert experiment)",
        kStrongKeys},
       {"strong-demos",
        "strong, plus 200 greedy-planner demonstration episodes in the replay with a constant "
@@ -118,12 +126,16 @@ double_q = true
        "strong-rollout, plus the rollout planner's label on every step the learner flies "
        "(DAgger), with half of each batch from the demonstrations",
        strong_dagger},
+      {"strong-ties",
+       "strong-dagger, with the large-margin loss sparing every move the rollout planner "
+       "foresees finishing as soon as its label (the default)",
+       strong_ties},
   };
   return kPresets;
 }
 
 std::string_view DefaultTrainLearnerPreset(std::string_view algo) {
-  return algo == "qmix" || algo == "vdn" ? kDefaultLearnerPreset : "strong-dagger";
+  return algo == "qmix" || algo == "vdn" ? kDefaultLearnerPreset : "strong-ties";
 }
 
 std::string LearnerPresetNames() {

@@ -21,7 +21,10 @@
 //   strong-dagger  strong-rollout plus the rollout planner's label on every UAV-step the
 //          learner flies (learner.expert_labels, DAgger), given the large-margin loss, with
 //          half of each batch from the demonstrations instead of nine tenths
-// `sert train` applies DefaultTrainLearnerPreset (strong-dagger; strong for qmix and vdn) and
+//   strong-ties  strong-dagger with the margin sparing every move the rollout planner's
+//          lookahead foresees finishing as soon as its label (learner.margin_costs = "ties"):
+//          the label is the set of moves as good as the planner's
+// `sert train` applies DefaultTrainLearnerPreset (strong-ties; strong for qmix and vdn) and
 // `sert experiment run` kDefaultLearnerPreset (strong) when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
 #pragma once
@@ -42,7 +45,8 @@ struct LearnerPreset {
 
 const std::vector<LearnerPreset>& LearnerPresets();
 
-// "paper, tuned, strong, strong-demos, strong-exact, strong-rollout, strong-dagger": the names,
+// "paper, tuned, strong, strong-demos, strong-exact, strong-rollout, strong-dagger,
+// strong-ties": the names,
 // for help texts and messages.
 std::string LearnerPresetNames();
 
@@ -54,7 +58,7 @@ const LearnerPreset& FindLearnerPreset(std::string_view name);
 // run every algorithm on the same settings, without demonstrations.
 inline constexpr std::string_view kDefaultLearnerPreset = "strong";
 
-// The preset of `sert train` when none is named: strong-dagger for learners with a primary
+// The preset of `sert train` when none is named: strong-ties for learners with a primary
 // loss (sert-dqn, madqn), strong for the joint-loss ones (qmix, vdn), which cannot take
 // demonstrations. `sert train` prints the preset it applied.
 std::string_view DefaultTrainLearnerPreset(std::string_view algo);
