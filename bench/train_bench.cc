@@ -75,10 +75,7 @@ void TrainEnvStep(benchmark::State& state, const char* preset, const char* learn
     world::Move m{};
     if (!teacher || !train::TeacherMove(*teacher, env, i, m)) return;
     store.Label(i, m);
-    std::array<int, world::kNumMoves> extra{};
-    if (store.move_steps() && train::TeacherExtraSteps(*teacher, i, m, extra)) {
-      store.LabelSteps(i, extra);
-    }
+    train::KeepTeacherSteps(*teacher, i, m, store);
   };
   auto env_step = [&](double epsilon, bool train) {
     if (env.done()) reset(100 + episode++);
@@ -151,84 +148,39 @@ void BM_TrainEnvStep(benchmark::State& state, const char* preset, const char* le
   TrainEnvStep(state, preset, learner_preset);
 }
 
-BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_paper, "paper-small", "paper")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_tuned, "paper-small", "tuned")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+// Every row: 1 and 2 threads, wall clock, in ms.
+void ThreadRows(benchmark::internal::Benchmark* b) {
+  b->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_paper, "paper-small", "paper")->Apply(ThreadRows);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_tuned, "paper-small", "tuned")->Apply(ThreadRows);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong, "paper-small", "strong")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_rollout, "paper-small", "strong-rollout")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->Iterations(2000)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows)
+    ->Iterations(2000);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_dagger, "paper-small", "strong-dagger")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->Iterations(2000)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows)
+    ->Iterations(2000);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_ties, "paper-small", "strong-ties")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->Iterations(2000)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows)
+    ->Iterations(2000);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_paper, "paper-large", "paper")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_tuned, "paper-large", "tuned")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong, "paper-large", "strong")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_rollout, "paper-large", "strong-rollout")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->Iterations(300)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows)
+    ->Iterations(300);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_dagger, "paper-large", "strong-dagger")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->Iterations(300)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows)
+    ->Iterations(300);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_ties, "paper-large", "strong-ties")
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->Iterations(300)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(ThreadRows)
+    ->Iterations(300);
 
 }  // namespace
 }  // namespace sert

@@ -152,11 +152,16 @@ TEST(SharedNStep, PrimaryAndIntermediateLossesAreTwoStepTargetsOfTheSharedNetwor
   EXPECT_GT(two_step, 0) << "no candidate spans two steps";
 }
 
-// DQfD's margin max_a [Q(s, a) + 0.8·(a ≠ a_E)] − Q(s, a_E) of every transition of the two
-// UAVs in groups [0, end), with the demonstrated move (the stored action, or a planner's
-// label) as a_E and the stored legal moves: the values a one-sample batch's margin loss can
-// take.
-std::vector<double> MarginsOn(SharedNet& online, const replay::TransitionStore& s, int64_t end) {
+// DQfD's margin max_a [Q(s, a) + l(a_E, a)] − Q(s, a_E) of every transition of the two UAVs
+// in groups [0, end), with the demonstrated move (the stored action, or a planner's label) as
+// a_E and the stored legal moves: the values a one-sample batch's margin loss can take. With
+// `margin_costs` "none", l = 0.8 for every other move. Otherwise (learner.margin_costs) the
+// label is a set, a_E and the legal moves the planner foresaw finishing as soon (l = 0), and
+// the margin is max(0, max_{a outside} [Q(a) + l(a)] − max_{a in the set} Q(a)), with
+// l(a) = 0.8 · [extra > 0] ("ties") or 0.8 · extra ("steps"), and 0.8 for a move without
+// foreseen steps; with "none" the set is a_E alone and the two forms agree.
+std::vector<double> MarginsOn(SharedNet& online, const replay::TransitionStore& s, int64_t end,
+                              const std::string& margin_costs = "none") {
   std::vector<double> margins;
   for (int64_t g = 0; g < end; ++g) {
     if (!s.IsTransitionGroup(g)) continue;
@@ -164,12 +169,21 @@ std::vector<double> MarginsOn(SharedNet& online, const replay::TransitionStore& 
       const auto q = online.Q(StoredLocal(s, g, u), u);
       const int expert = s.ExpertAction(g, u);
       const uint8_t legal = s.LegalMask(g, u);
-      float best = q[static_cast<size_t>(expert)];
+      double in_set = q[static_cast<size_t>(expert)];
+      double outside = -1e30;
       for (int a = 0; a < 4; ++a) {
-        if ((legal >> a & 1) != 0 && a != expert)
-          best = std::max(best, q[static_cast<size_t>(a)] + 0.8f);
+        if ((legal >> a & 1) == 0 || a == expert) continue;
+        const int extra = margin_costs == "none" ? -1 : s.ExtraSteps(g, u, a);
+        const double l = extra < 0                ? 0.8
+                         : margin_costs == "ties" ? (extra > 0 ? 0.8 : 0.0)
+                                                  : 0.8 * extra;
+        if (l == 0) {
+          in_set = std::max(in_set, static_cast<double>(q[static_cast<size_t>(a)]));
+        } else {
+          outside = std::max(outside, q[static_cast<size_t>(a)] + l);
+        }
       }
-      margins.push_back(best - q[static_cast<size_t>(expert)]);
+      margins.push_back(std::max(0.0, outside - in_set));
     }
   }
   return margins;
@@ -205,9 +219,6 @@ TEST(SharedNStep, MarginLossOnDemonstrationsDuringPretraining) {
 // 1, 1-step returns) on `store`, a 3 x 3 grid's with 2 UAVs, ring transitions only: its
 // stats, and the margins (MarginsOn) its batch of one can take, from its weights before the
 // step.
-// With `margin_costs` (not "none") the margins are MarginsWithCostsOn's.
-std::vector<double> MarginsWithCostsOn(SharedNet& online, const replay::TransitionStore& s,
-                                       int64_t end, const std::string& margin_costs);
 std::pair<TrainStats, std::vector<double>> OneTrainStepsMargins(
     const world::World& world, const replay::TransitionStore& store, const world::Env& env,
     const std::string& margin_costs = "none") {
@@ -226,44 +237,8 @@ std::pair<TrainStats, std::vector<double>> OneTrainStepsMargins(
   learner->SaveState(path);
   const SafetensorsFile file = ReadSafetensors(path);
   SharedNet online(file, path, false, sizes);
-  std::vector<double> margins =
-      margin_costs == "none"
-          ? MarginsOn(online, store, store.capacity_groups())
-          : MarginsWithCostsOn(online, store, store.capacity_groups(), margin_costs);
+  std::vector<double> margins = MarginsOn(online, store, store.capacity_groups(), margin_costs);
   return {learner->TrainStep(store, env), std::move(margins)};
-}
-
-// learner.margin_costs: the label is a set, a_E and the legal moves the planner foresaw
-// finishing as soon (l = 0), and the margin is max(0, max_{a outside} [Q(a) + l(a)] −
-// max_{a in the set} Q(a)), with l(a) = 0.8 · [extra > 0] ("ties") or 0.8 · extra ("steps"),
-// and 0.8 for a move without foreseen steps.
-std::vector<double> MarginsWithCostsOn(SharedNet& online, const replay::TransitionStore& s,
-                                       int64_t end, const std::string& margin_costs) {
-  std::vector<double> margins;
-  for (int64_t g = 0; g < end; ++g) {
-    if (!s.IsTransitionGroup(g)) continue;
-    for (int u = 0; u < 2; ++u) {
-      const auto q = online.Q(StoredLocal(s, g, u), u);
-      const int expert = s.ExpertAction(g, u);
-      const uint8_t legal = s.LegalMask(g, u);
-      double in_set = q[static_cast<size_t>(expert)];
-      double outside = -1e30;
-      for (int a = 0; a < 4; ++a) {
-        if ((legal >> a & 1) == 0 || a == expert) continue;
-        const int extra = s.ExtraSteps(g, u, a);
-        const double l = extra < 0                ? 0.8
-                         : margin_costs == "ties" ? (extra > 0 ? 0.8 : 0.0)
-                                                  : 0.8 * extra;
-        if (l == 0) {
-          in_set = std::max(in_set, static_cast<double>(q[static_cast<size_t>(a)]));
-        } else {
-          outside = std::max(outside, q[static_cast<size_t>(a)] + l);
-        }
-      }
-      margins.push_back(std::max(0.0, outside - in_set));
-    }
-  }
-  return margins;
 }
 
 TEST(SharedNStep, MarginLossOnTheLearnersOwnTransitionsThePlannerFlew) {

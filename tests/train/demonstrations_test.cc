@@ -60,7 +60,7 @@ TEST(Demonstrations, AnExactPlannerPastItsLimitsIsRefusedNamingTheKey) {
 TEST(Demonstrations, RolloutDemonstrationsKeepTheStepsItForesawAfterEachMove) {
   // learner.margin_costs: with a store made with move_steps, each demonstrated UAV-step of the
   // rollout planner keeps the steps more than its move's that its lookahead foresaw after each
-  // move: 0 for the move flown (the demonstration), >= 0 or -1 (not simulated) for the others,
+  // move: 0 for the move flown (the demonstration), -1 (not simulated) for an illegal move,
   // and some step has a move foreseen to be slower. Another planner gives none.
   RunConfig cfg = PresetRunConfig("paper-small", "strong-dagger");
   cfg.learner.demo_episodes = 3;
@@ -70,7 +70,7 @@ TEST(Demonstrations, RolloutDemonstrationsKeepTheStepsItForesawAfterEachMove) {
                                 world::ObsKind::kLocal, cfg.learner.Frame(), true);
   const DemonstrationStats stats = RecordDemonstrations(cfg.learner, world, 9, store);
   ASSERT_GT(stats.transitions, 0);
-  int known = 0, slower = 0;
+  int known = 0, slower = 0, illegal = 0;
   for (int64_t g = 0; g < store.pinned_groups(); ++g) {
     if (!store.IsTransitionGroup(g)) continue;
     for (int u = 0; u < store.uavs(); ++u) {
@@ -80,14 +80,20 @@ TEST(Demonstrations, RolloutDemonstrationsKeepTheStepsItForesawAfterEachMove) {
       if (own < 0) continue;  // a back-off or fallback move: a plain demonstration
       ++known;
       EXPECT_EQ(own, 0) << "group " << g << " UAV " << u;
+      const uint8_t legal = store.LegalMask(g, u);
       for (int m = 0; m < world::kNumMoves; ++m) {
-        EXPECT_GE(store.ExtraSteps(g, u, m), -1);
+        // The planner simulates legal moves only: an illegal one has no foreseen steps.
+        if ((legal >> m & 1) == 0) {
+          EXPECT_EQ(store.ExtraSteps(g, u, m), -1) << "move " << m;
+          ++illegal;
+        }
         slower += store.ExtraSteps(g, u, m) > 0 ? 1 : 0;
       }
     }
   }
   EXPECT_GT(known, stats.transitions);  // most UAV-steps (2 per step) have them
   EXPECT_GT(slower, 0);
+  EXPECT_GT(illegal, 0);  // moves off the 5 x 5 grid were seen
   // The greedy planner has no lookahead.
   world::Env env(world);
   env.Reset(5);

@@ -53,10 +53,7 @@ DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
           if (!env.alive(i)) continue;
           store.Stage(env, i);
           const world::Move move = policy->Act(env, i);
-          std::array<int, world::kNumMoves> extra{};
-          if (store.move_steps() && TeacherExtraSteps(*policy, i, move, extra)) {
-            store.LabelSteps(i, extra);
-          }
+          KeepTeacherSteps(*policy, i, move, store);
           env.Choose(i, move);
         }
         env.Step();
@@ -93,6 +90,14 @@ bool TeacherExtraSteps(const world::Policy& teacher, int uav, world::Move label,
     extra[static_cast<size_t>(m)] = steps < 0 ? -1 : std::max(0, steps - own);
   }
   return true;
+}
+
+void KeepTeacherSteps(const world::Policy& teacher, int uav, world::Move label,
+                      replay::TransitionStore& store) {
+  std::array<int, world::kNumMoves> extra{};
+  if (store.move_steps() && TeacherExtraSteps(teacher, uav, label, extra)) {
+    store.LabelSteps(uav, extra);
+  }
 }
 
 }  // namespace sert::train

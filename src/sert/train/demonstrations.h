@@ -50,4 +50,9 @@ bool TeacherMove(world::Policy& teacher, const world::Env& env, int uav, world::
 bool TeacherExtraSteps(const world::Policy& teacher, int uav, world::Move label,
                        std::array<int, world::kNumMoves>& extra);
 
+// Keeps TeacherExtraSteps beside UAV `uav`'s staged transition in `store` (between its Stage
+// and Commit) where the store keeps move steps and the teacher has them; otherwise nothing.
+void KeepTeacherSteps(const world::Policy& teacher, int uav, world::Move label,
+                      replay::TransitionStore& store);
+
 }  // namespace sert::train

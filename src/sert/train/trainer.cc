@@ -205,11 +205,7 @@ class Loop {
             const bool taught_ok =
                 (lc.expert_labels || mixed) && TeacherMove(*teacher_, env_, i, taught);
             if (lc.expert_labels && taught_ok) store_.Label(i, taught);
-            std::array<int, world::kNumMoves> extra{};
-            if (taught_ok && store_.move_steps() &&
-                TeacherExtraSteps(*teacher_, i, taught, extra)) {
-              store_.LabelSteps(i, extra);
-            }
+            if (taught_ok) KeepTeacherSteps(*teacher_, i, taught, store_);
             world::Move move{};
             if (mixed && taught_ok) {
               move = taught;
