@@ -91,9 +91,13 @@ LearnerConfig SharedConfig() {
   return cfg;
 }
 
-TEST(SharedNStep, PrimaryAndIntermediateLossesAreTwoStepTargetsOfTheSharedNetwork) {
+// The primary loss is the two-step target's; the intermediate loss is the `joint_n`-step
+// target's (learner.intermediate_n_step; 2 = n_step).
+void ExpectNStepLossesOfTheSharedNetwork(int intermediate_n_step) {
   TwoSteps t(false);
-  const LearnerConfig cfg = SharedConfig();
+  LearnerConfig cfg = SharedConfig();
+  cfg.intermediate_n_step = intermediate_n_step;
+  const int joint_n = intermediate_n_step > 0 ? intermediate_n_step : cfg.n_step;
   auto learner = MakeLearner(cfg, TinyReplay("shared_uniform"), *t.world, 3, 1);
   const auto sizes = SharedSizes(cfg, 3, 3);
   const auto gamma = static_cast<float>(cfg.gamma);
@@ -125,7 +129,7 @@ TEST(SharedNStep, PrimaryAndIntermediateLossesAreTwoStepTargetsOfTheSharedNetwor
       nn::SertMixer omix(os, "mixer", 2, s.global_size(), 4, 1, o);
       nn::CopyParams(file, "mixer.target.", path, ts);
       nn::CopyParams(file, "mixer.", path, os);
-      const replay::NStepReturn r = s.NStepJoint(g, 2, gamma);
+      const replay::NStepReturn r = s.NStepJoint(g, joint_n, gamma);
       const auto S = StoredGlobal(s, g);
       const auto Sn = StoredGlobal(s, r.boot);
       const nn::Matrix w =
@@ -150,6 +154,14 @@ TEST(SharedNStep, PrimaryAndIntermediateLossesAreTwoStepTargetsOfTheSharedNetwor
     EXPECT_TRUE(std::isnan(got.margin_loss));
   }
   EXPECT_GT(two_step, 0) << "no candidate spans two steps";
+}
+
+TEST(SharedNStep, PrimaryAndIntermediateLossesAreTwoStepTargetsOfTheSharedNetwork) {
+  ExpectNStepLossesOfTheSharedNetwork(0);
+}
+
+TEST(SharedNStep, IntermediateNStepSetsTheIntermediateTargetsReturnAlone) {
+  ExpectNStepLossesOfTheSharedNetwork(1);
 }
 
 // DQfD's margin max_a [Q(s, a) + l(a_E, a)] − Q(s, a_E) of every transition of the two UAVs

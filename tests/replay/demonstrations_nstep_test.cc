@@ -3,7 +3,9 @@
 // "Learning").
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "replay_test_util.h"
@@ -176,6 +178,85 @@ TEST(NStep, SumsDiscountedRewardsAndStopsAtTheEpisodeEnd) {
   }
   EXPECT_GT(checked_full, 50);
   EXPECT_GT(checked_cut, 5);  // cut short at episode ends
+}
+
+// learner.n_step_cut = "off_label": a return stops before a later step whose move is off its
+// label, where a move the planner foresaw finishing as soon counts as on it. UAV 0 is labelled
+// at random with random foreseen steps (0 for some moves), UAV 1 never: its returns stay the
+// uncut ones, and a joint return stops where UAV 0 goes off its label.
+TEST(NStep, OffLabelCutStopsBeforeAMoveOffTheLabel) {
+  auto world = MakeTestWorld(4, 4, 2, [](world::ScenarioConfig& c) { c.fleet.endurance_s = 300; });
+  Env env(world);
+  TransitionStore store(4, 4, 2, 2 * 500, world::ObsKind::kLocal, {}, true);
+  Rng rng(12);
+  uint64_t seed = 50;
+  std::map<int64_t, bool> on_label;  // UAV 0's move of each group, recomputed here
+  env.Reset(seed++);
+  for (int t = 0; t < 300; ++t) {
+    if (env.done()) env.Reset(seed++);
+    const int label = static_cast<int>(rng.UniformInt(4));
+    std::array<int, 4> extra{};
+    for (int m = 0; m < 4; ++m)
+      extra[static_cast<size_t>(m)] = m == label ? 0 : static_cast<int>(rng.UniformInt(3)) - 1;
+    store.Stage(env, 0);
+    store.Label(0, static_cast<world::Move>(label));
+    store.LabelSteps(0, extra);
+    const world::Move m0 = RandomLegalMove(env, 0, rng);
+    env.Choose(0, m0);
+    store.Stage(env, 1);
+    env.Choose(1, RandomLegalMove(env, 1, rng));
+    env.Step();
+    store.Commit(env);
+    const int flown = static_cast<int>(m0);
+    // The step's group: the newest, or the one before the final group an episode's end wrote
+    // (no wrap: 300 steps and their final groups fit the 500 groups).
+    const int64_t group = store.newest_group() - (env.done() ? 1 : 0);
+    on_label[group] = flown == label || extra[static_cast<size_t>(flown)] == 0;
+  }
+  const float gamma = 0.9f;
+  int cut = 0, full = 0, steps_kept = 0;
+  for (const auto& [g, on0] : on_label) {
+    if (!store.IsTransitionGroup(g)) continue;
+    EXPECT_EQ(store.OnLabel(g, 0), on0) << g;
+    EXPECT_TRUE(store.OnLabel(g, 1)) << g;  // no label: nothing to be off
+    const NStepReturn plain = store.NStep(g, 0, 4, gamma);
+    // The reference: the uncut return's steps, up to the first later step off its label.
+    int steps = 1;
+    int64_t cur = g;
+    while (steps < plain.steps && on_label.at(store.Next(cur))) {
+      cur = store.Next(cur);
+      ++steps;
+    }
+    float ret = 0, factor = 1;
+    for (int64_t h = g, k = 0; k < steps; ++k, h = store.Next(h)) {
+      ret += factor * store.Reward(h, 0);
+      factor *= gamma;
+    }
+    const NStepReturn r = store.NStep(g, 0, 4, gamma, true);
+    EXPECT_EQ(r.steps, steps) << g;
+    EXPECT_NEAR(r.ret, ret, 1e-5) << g;
+    EXPECT_EQ(r.boot, store.Next(cur)) << g;
+    EXPECT_FLOAT_EQ(r.discount, factor) << g;
+    EXPECT_EQ(r.done, store.Terminal(cur, 0)) << g;
+    (steps < plain.steps ? cut : full)++;
+    if (steps > 1) ++steps_kept;
+    // UAV 1 has no labels: the cut changes nothing.
+    const NStepReturn p1 = store.NStep(g, 1, 4, gamma), c1 = store.NStep(g, 1, 4, gamma, true);
+    EXPECT_EQ(c1.steps, p1.steps) << g;
+    EXPECT_EQ(c1.ret, p1.ret) << g;
+    EXPECT_EQ(c1.boot, p1.boot) << g;
+    // The joint return stops where UAV 0 does (UAV 1 is never off its label).
+    const NStepReturn pj = store.NStepJoint(g, 4, gamma);
+    const NStepReturn cj = store.NStepJoint(g, 4, gamma, true);
+    int jsteps = 1;
+    for (int64_t h = g; jsteps < pj.steps && on_label.at(store.Next(h)); h = store.Next(h))
+      ++jsteps;
+    EXPECT_EQ(cj.steps, jsteps) << g;
+    EXPECT_LE(cj.steps, pj.steps) << g;
+  }
+  EXPECT_GT(cut, 30);
+  EXPECT_GT(full, 30);
+  EXPECT_GT(steps_kept, 30);  // the cut keeps the on-label steps after the first
 }
 
 TEST(WindowSnapshots, StoredEncodingsEqualTheLiveWindowObservation) {

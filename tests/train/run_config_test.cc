@@ -105,6 +105,18 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
                   "learner.margin_costs = \"steps\" needs the rollout planner's lookahead: "
                   "learner.demonstrations must be \"rollout\", not \"greedy\""));
   EXPECT_NE(ReadError("demonstrations = \"rollout\"\nmargin_costs = \"all\""), "");
+  EXPECT_EQ(
+      ReadError("demonstrations = \"rollout\"\nexpert_labels = true\nn_step_cut = \"off_label\""),
+      "");
+  EXPECT_TRUE(has(ReadError("demonstrations = \"rollout\"\nn_step_cut = \"off_label\""),
+                  "learner.n_step_cut = \"off_label\" cuts the n-step returns at moves off the "
+                  "planner's labels: learner.expert_labels must be true (it is false)"));
+  EXPECT_NE(ReadError("demonstrations = \"rollout\"\nexpert_labels = true\nn_step_cut = \"all\""),
+            "");
+  EXPECT_EQ(ReadError("intermediate_n_step = 1"), "");
+  EXPECT_TRUE(has(ReadError("algo = \"qmix\"\nintermediate_n_step = 3"),
+                  "learner.intermediate_n_step = 3 applies to SERT-DQN's intermediate target "
+                  "only: learner.algo must be \"sert-dqn\", not \"qmix\""));
   EXPECT_TRUE(has(ReadError("", "sampler = \"shared_uniform\"\nsimilarity_td = \"stored\""),
                   "replay.similarity_td"));
   EXPECT_TRUE(has(ReadError("algo = \"madqn\"", "sampler = \"prioritized\""), "replay.sampler"));

@@ -20,6 +20,7 @@ BatchSampler::BatchSampler(const LearnerConfig& cfg, const replay::ReplayConfig&
       networks_(networks),
       batch_(batch),
       kind_(kind),
+      cut_off_label_(cfg.CutsOffLabel()),
       joint_rng_(DeriveSeed(seed, 99)) {
   for (int i = 0; i < uavs; ++i)
     uav_rng_.emplace_back(DeriveSeed(seed, 100 + static_cast<uint64_t>(i)));
@@ -50,7 +51,8 @@ void BatchSampler::Bind(const TransitionStore& store) {
 }
 
 void BatchSampler::FillNStep(Sample& s) const {
-  s.nstep = store_->NStep(s.id.group, s.id.uav, cfg_.n_step, static_cast<float>(cfg_.gamma));
+  s.nstep = store_->NStep(s.id.group, s.id.uav, cfg_.n_step, static_cast<float>(cfg_.gamma),
+                          cut_off_label_);
 }
 
 void BatchSampler::SamplePrimary(int k, PrimaryNetworks& nets, std::vector<NetBatch>& batches,
@@ -144,7 +146,7 @@ void BatchSampler::SampleJoint(std::span<Sample> joint, bool demo_only) {
     x.demo = b < demos;
     x.id = {x.demo ? store.SampleDemoGroup(joint_rng_) : store.SampleGroup(joint_rng_), 0};
     x.weight = 1.0f;
-    x.nstep = store.NStepJoint(x.id.group, cfg_.n_step, gamma);
+    x.nstep = store.NStepJoint(x.id.group, cfg_.JointNStep(), gamma, cut_off_label_);
   }
 }
 

@@ -63,6 +63,7 @@ class BatchSampler final : private replay::TdErrorFn {
   int networks_;
   int batch_;
   world::ObsKind kind_;
+  bool cut_off_label_;  // learner.n_step_cut = "off_label"
   std::vector<Rng> uav_rng_;
   Rng joint_rng_;
   const replay::TransitionStore* store_ = nullptr;

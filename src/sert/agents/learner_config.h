@@ -49,6 +49,13 @@
 //                           "ties" no margin on a move it foresees finishing as soon as a_E;
 //                           "steps" margin times the steps more it foresees (AggreVaTe's
 //                           cost-sensitive labels, Ross & Bagnell 2014)
+//   intermediate_n_step = 0 SERT-DQN: the n of the intermediate (mixing) target's joint return,
+//                           where it differs from the primary's (0: n_step)
+//   n_step_cut = "none"     "off_label": an n-step return stops before a later step whose
+//                           move is off the labelling planner's (expert_labels; a move it
+//                           foresaw finishing as soon counts as its own), so that the return
+//                           after the first move is the planner's (Watkins' cut with the
+//                           planner as the target policy, Watkins 1989, Sutton & Barto §12.10)
 //   safe_moves = false      actions (and the bootstrap max) only over the moves the UAV does
 //                           not know to be blocked (world::SafeMoves): no deadlock of two UAVs
 //                           that pick the same cell step after step
@@ -112,6 +119,8 @@ struct LearnerConfig {
   int64_t expert_mix_steps = 0;
   bool expert_labels = false;
   std::string margin_costs = "none";
+  std::string n_step_cut = "none";
+  int intermediate_n_step = 0;
   bool safe_moves = false;
 
   template <class V>
@@ -197,6 +206,12 @@ struct LearnerConfig {
                      "on every other move), ties (none on a move foreseen to finish as soon), "
                      "steps (margin times the steps more foreseen)",
                      {"none", "ties", "steps"});
+    v.Optional("intermediate_n_step", intermediate_n_step, 0,
+               "SERT-DQN: n of the intermediate target's joint return (0: n_step)", Range{0, 64});
+    v.OptionalChoice("n_step_cut", n_step_cut, "none",
+                     "where an n-step return stops early: none, or off_label (before a later "
+                     "step whose move is off the labelling planner's)",
+                     {"none", "off_label"});
     v.Field("safe_moves", safe_moves,
             "act and bootstrap only over moves the UAV does not know to be blocked (a known "
             "obstacle, an earlier UAV's target, a swap), as the planners do");
@@ -215,6 +230,10 @@ struct LearnerConfig {
   bool UsesDemonstrations() const { return demonstrations != "none"; }
   // The replay keeps the rollout planner's foreseen steps per move (margin_costs).
   bool UsesMarginCosts() const { return margin_costs != "none"; }
+  // n-step returns stop before a step off its label (n_step_cut).
+  bool CutsOffLabel() const { return n_step_cut == "off_label"; }
+  // The n of the joint batch's returns: the intermediate target's (SERT-DQN), or the joint loss's.
+  int JointNStep() const { return intermediate_n_step > 0 ? intermediate_n_step : n_step; }
 };
 
 // Epsilon after `env_steps` environment steps.

@@ -398,13 +398,15 @@ TransitionId TransitionStore::SampleDemo(Rng& rng) const {
   }
 }
 
-NStepReturn TransitionStore::NStep(int64_t group, int uav, int n, float gamma) const {
+NStepReturn TransitionStore::NStep(int64_t group, int uav, int n, float gamma,
+                                   bool cut_off_label) const {
   NStepReturn out;
   int64_t cur = group;
   out.ret = Reward(cur, uav);
   float factor = 1.0f;
   int k = 1;
-  while (k < n && !Last(cur) && !Terminal(cur, uav) && IsTransitionGroup(Next(cur))) {
+  while (k < n && !Last(cur) && !Terminal(cur, uav) && IsTransitionGroup(Next(cur)) &&
+         (!cut_off_label || OnLabel(Next(cur), uav))) {
     cur = Next(cur);
     factor *= gamma;
     out.ret += factor * Reward(cur, uav);
@@ -417,13 +419,21 @@ NStepReturn TransitionStore::NStep(int64_t group, int uav, int n, float gamma) c
   return out;
 }
 
-NStepReturn TransitionStore::NStepJoint(int64_t group, int n, float gamma) const {
+NStepReturn TransitionStore::NStepJoint(int64_t group, int n, float gamma,
+                                        bool cut_off_label) const {
+  const auto all_on_label = [&](int64_t g) {
+    for (int u = 0; u < uavs_; ++u) {
+      if (Alive(g, u) && !OnLabel(g, u)) return false;
+    }
+    return true;
+  };
   NStepReturn out;
   int64_t cur = group;
   out.ret = JointReward(cur);
   float factor = 1.0f;
   int k = 1;
-  while (k < n && !Last(cur) && IsTransitionGroup(Next(cur))) {
+  while (k < n && !Last(cur) && IsTransitionGroup(Next(cur)) &&
+         (!cut_off_label || all_on_label(Next(cur)))) {
     cur = Next(cur);
     factor *= gamma;
     out.ret += factor * JointReward(cur);
@@ -434,6 +444,13 @@ NStepReturn TransitionStore::NStepJoint(int64_t group, int n, float gamma) const
   out.done = Terminal(cur);
   out.steps = k;
   return out;
+}
+
+bool TransitionStore::OnLabel(int64_t group, int uav) const {
+  if (!Expert(group, uav)) return true;
+  const int flown = Action(group, uav);
+  if (flown == ExpertAction(group, uav)) return true;
+  return ExtraSteps(group, uav, flown) == 0;
 }
 
 TransitionId TransitionStore::SampleShared(Rng& rng) const {

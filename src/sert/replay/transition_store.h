@@ -135,9 +135,17 @@ class TransitionStore {
 
   // UAV `uav`'s n-step return from `group` (n ≥ 1): it stops after a step that ended the
   // episode or in which the UAV failed, and where the next group is not a transition yet.
-  NStepReturn NStep(int64_t group, int uav, int n, float gamma) const;
-  // The same for the joint reward (sum over alive UAVs) and the episode's end.
-  NStepReturn NStepJoint(int64_t group, int n, float gamma) const;
+  // With `cut_off_label` it also stops before a later step whose move is off its label
+  // (OnLabel), so that the return sums the teacher's moves after the first (Watkins' cut,
+  // with the labelling planner as the target policy; learner.n_step_cut).
+  NStepReturn NStep(int64_t group, int uav, int n, float gamma, bool cut_off_label = false) const;
+  // The same for the joint reward (sum over alive UAVs) and the episode's end; the cut
+  // stops before a step in which any alive UAV's move is off its label.
+  NStepReturn NStepJoint(int64_t group, int n, float gamma, bool cut_off_label = false) const;
+  // Whether UAV `uav`'s move in `group` keeps to its label: true without one (not Expert),
+  // for the labelled move itself, and for a move the planner foresaw finishing as soon
+  // (ExtraSteps 0).
+  bool OnLabel(int64_t group, int uav) const;
   bool Alive(int64_t group, int uav) const;
   int Action(int64_t group, int uav) const;
   bool Expert(int64_t group, int uav) const;  // MarkExpert'ed or Label'ed

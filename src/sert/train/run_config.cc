@@ -50,6 +50,17 @@ void RunConfig::Validate(const std::string& source) const {
                     "learner.demonstrations must be \"rollout\", not \"{}\"",
                     l.margin_costs, l.demonstrations));
   }
+  if (l.intermediate_n_step > 0 && l.algo != "sert-dqn") {
+    fail(fmt::format(
+        "learner.intermediate_n_step = {} applies to SERT-DQN's intermediate target only: "
+        "learner.algo must be \"sert-dqn\", not \"{}\" (use learner.n_step)",
+        l.intermediate_n_step, l.algo));
+  }
+  if (l.CutsOffLabel() && !l.expert_labels) {
+    fail(
+        "learner.n_step_cut = \"off_label\" cuts the n-step returns at moves off the planner's "
+        "labels: learner.expert_labels must be true (it is false)");
+  }
   if (r.similarity_td == "stored" && r.sampler != "similarity") {
     fail(
         fmt::format("replay.similarity_td = \"stored\" needs replay.sampler = \"similarity\" "
