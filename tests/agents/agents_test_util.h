@@ -68,6 +68,21 @@ inline const std::vector<std::string>& AllAlgos() {
   return algos;
 }
 
+// The observation kind of an algorithm's replay store: MADQN's own, the others' merged.
+inline world::ObsKind ObsKindOf(const std::string& algo) {
+  return algo == "madqn" ? world::ObsKind::kLocalOnly : world::ObsKind::kLocal;
+}
+
+// A test name for an algorithm of AllAlgos() ("sert-dqn" -> "sert_dqn"), for
+// INSTANTIATE_TEST_SUITE_P.
+inline std::string AlgoTestName(const ::testing::TestParamInfo<std::string>& info) {
+  std::string n = info.param;
+  for (char& c : n) {
+    if (c == '-') c = '_';
+  }
+  return n;
+}
+
 inline world::Move RandomLegalMove(const world::Env& env, int uav, Rng& rng) {
   const uint8_t mask = env.LegalMask(uav);
   world::Move legal[world::kNumMoves];

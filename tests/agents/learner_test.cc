@@ -19,15 +19,12 @@ namespace {
 
 using testing::AllAlgos;
 using testing::HandMlp;
+using testing::ObsKindOf;
 using testing::Playground;
 using testing::Slurp;
 using testing::TempDir;
 using testing::TinyConfig;
 using testing::TinyReplay;
-
-world::ObsKind KindOf(const std::string& algo) {
-  return algo == "madqn" ? world::ObsKind::kLocalOnly : world::ObsKind::kLocal;
-}
 
 std::unique_ptr<Learner> Make(const LearnerConfig& cfg, const world::World& w, uint64_t seed = 7,
                               int threads = 1, const replay::ReplayConfig& rcfg = TinyReplay()) {
@@ -36,20 +33,14 @@ std::unique_ptr<Learner> Make(const LearnerConfig& cfg, const world::World& w, u
 
 class PerAlgo : public ::testing::TestWithParam<std::string> {};
 
-INSTANTIATE_TEST_SUITE_P(Algos, PerAlgo, ::testing::ValuesIn(AllAlgos()), [](const auto& info) {
-  std::string n = info.param;
-  for (char& c : n) {
-    if (c == '-') c = '_';
-  }
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Algos, PerAlgo, ::testing::ValuesIn(AllAlgos()), testing::AlgoTestName);
 
 TEST_P(PerAlgo, BuildsWithItsObservationKind) {
   const auto w = testing::MakeTestWorld(4, 4, 2);
   const auto learner = Make(TinyConfig(GetParam()), *w);
   EXPECT_EQ(learner->config().algo, GetParam());
   EXPECT_EQ(learner->num_uavs(), 2);
-  EXPECT_EQ(learner->obs_kind(), KindOf(GetParam()));
+  EXPECT_EQ(learner->obs_kind(), ObsKindOf(GetParam()));
   EXPECT_EQ(learner->train_steps(), 0);
   world::Env env(w);
   env.Reset(3);
@@ -140,7 +131,7 @@ TEST(LearnerTest, RandomActionsAreUniformOverLegalMoves) {
 
 TEST_P(PerAlgo, TrainsWithFiniteLosses) {
   LearnerConfig cfg = TinyConfig(GetParam());
-  Playground pg(4, 4, 2, KindOf(GetParam()));
+  Playground pg(4, 4, 2, ObsKindOf(GetParam()));
   const auto learner = Make(cfg, *pg.world);
   for (int k = 1; k <= 40; ++k) {
     const TrainStats s = learner->TrainStep(pg.store, pg.env);
@@ -170,7 +161,7 @@ TEST_P(PerAlgo, LossDecreasesOnAFixedStore) {
   cfg.lr = cfg.qmix_lr = 3e-3;
   cfg.mixer_hidden_lr = cfg.mixer_output_lr = 3e-3;
   cfg.batch_size = 16;
-  Playground pg(4, 4, 2, KindOf(GetParam()), 300);
+  Playground pg(4, 4, 2, ObsKindOf(GetParam()), 300);
   const auto learner = Make(cfg, *pg.world);
   const int steps = 200, window = 25;
   double first = 0, last = 0, int_first = 0, int_last = 0;
@@ -205,7 +196,7 @@ TEST(LearnerTest, TrainStepOnAnEmptyStoreDoesNothing) {
 
 // The UAVs' updates run in parallel with results identical to one thread (issue 3, speed).
 void ExpectThreadIndependent(const LearnerConfig& cfg, int uavs, const std::string& sampler) {
-  Playground pg(4, 4, uavs, KindOf(cfg.algo), 300, 5, {}, cfg.Frame());
+  Playground pg(4, 4, uavs, ObsKindOf(cfg.algo), 300, 5, {}, cfg.Frame());
   TempDir dir;
   std::vector<std::string> states;
   std::vector<std::array<float, 4>> qs;
@@ -310,7 +301,7 @@ std::vector<std::array<float, 4>> QOnManyStates(Learner& learner,
 }
 
 TEST_P(PerAlgo, ModelRoundTripGivesIdenticalQValues) {
-  Playground pg(4, 4, 2, KindOf(GetParam()));
+  Playground pg(4, 4, 2, ObsKindOf(GetParam()));
   const auto trained = Make(TinyConfig(GetParam()), *pg.world, 7);
   for (int k = 0; k < 8; ++k) trained->TrainStep(pg.store, pg.env);
   TempDir dir;
@@ -444,7 +435,7 @@ TEST_P(PerAlgo, StateRoundTripContinuesIdentically) {
     LearnerConfig cfg = TinyConfig(GetParam());
     cfg.lambda_schedule = true;
     cfg.lambda_steps = 20;
-    Playground pg(4, 4, 2, KindOf(GetParam()), 300);
+    Playground pg(4, 4, 2, ObsKindOf(GetParam()), 300);
     TempDir dir;
     const int k_steps = 7;  // target updates at 3, 6, 9, 12 straddle the save
     const auto straight = Make(cfg, *pg.world, 5, 1, TinyReplay(sampler));
@@ -472,11 +463,11 @@ TEST_P(PerAlgo, StateRoundTripContinuesIdentically) {
 
 // A learner keeps no reference to an earlier store: training on a second store works.
 TEST_P(PerAlgo, TrainsOnAnotherStoreAfterTheFirst) {
-  Playground a(4, 4, 2, KindOf(GetParam()), 100, 1);
+  Playground a(4, 4, 2, ObsKindOf(GetParam()), 100, 1);
   const auto learner = Make(TinyConfig(GetParam()), *a.world);
   for (int k = 0; k < 3; ++k) learner->TrainStep(a.store, a.env);
   // Compare with a learner trained on the second store after the same first steps.
-  Playground b(4, 4, 2, KindOf(GetParam()), 100, 2);
+  Playground b(4, 4, 2, ObsKindOf(GetParam()), 100, 2);
   TempDir dir;
   learner->SaveState(dir.Sub("s"));
   const auto twin = Make(TinyConfig(GetParam()), *a.world);
@@ -503,7 +494,7 @@ TEST_P(PerAlgo, DivergenceThrowsNumericErrorNamingNetworkAndStep) {
   cfg.gamma = 1.0;
   cfg.target_update_interval = 1;
   cfg.tau = 1.0;
-  Playground pg(4, 4, 3, KindOf(GetParam()), 200);
+  Playground pg(4, 4, 3, ObsKindOf(GetParam()), 200);
   std::vector<std::string> messages;
   // The message is the same for any thread count (several UAVs diverge in the same step).
   for (int threads : {1, 2, 3}) {

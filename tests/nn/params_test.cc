@@ -104,5 +104,26 @@ TEST(TargetUpdate, RejectsDifferentLayouts) {
   EXPECT_THROW(SoftUpdate(a, b, 0.5f), std::logic_error);
 }
 
+TEST(CloneStore, CopiesLayoutGroupsAndValuesIntoAStoreOfItsOwn) {
+  ParamStore source;
+  const size_t w = source.AddMatrix("w", 3, 5);
+  source.AddVector("b", 3);
+  source.AddGroup("hidden", 0, w + 15);
+  source.AddGroup("output", 16, source.Size());
+  for (Eigen::Index i = 0; i < source.Values().size(); ++i) source.Values()(i) = 0.5f * i;
+  ParamStore copy;
+  CloneStore(source, copy);
+  EXPECT_TRUE(copy.SameLayout(source));
+  EXPECT_EQ(copy.Values(), source.Values());
+  ASSERT_EQ(copy.Groups().size(), 2u);
+  EXPECT_EQ(copy.FindGroup("output")->begin, 16u);
+  EXPECT_EQ(copy.FindGroup("output")->end, source.Size());
+  source.Values()(0) = -1.0f;  // the copy does not follow its source
+  EXPECT_EQ(copy.Values()(0), 0.0f);
+  ParamStore used;
+  used.AddVector("x", 2);
+  EXPECT_THROW(CloneStore(source, used), std::logic_error);  // only into an empty store
+}
+
 }  // namespace
 }  // namespace sert::nn

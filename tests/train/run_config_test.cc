@@ -121,6 +121,8 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
                   "replay.similarity_td"));
   EXPECT_TRUE(has(ReadError("algo = \"madqn\"", "sampler = \"prioritized\""), "replay.sampler"));
   EXPECT_TRUE(has(ReadError("", "p_similar = 0.9\np_less_similar = 0.2"), "replay.p_similar"));
+  EXPECT_EQ(ReadError("policy_average = 0.001"), "");
+  EXPECT_TRUE(has(ReadError("policy_average = 1.5"), "learner.policy_average"));
   // Out-of-range and unknown values are the schema's errors.
   EXPECT_NE(ReadError("n_step = 0"), "");
   EXPECT_NE(ReadError("demonstrations = \"oracle\""), "");

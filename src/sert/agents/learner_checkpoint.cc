@@ -12,15 +12,19 @@
 namespace sert::agents {
 
 void SaveModelFile(const std::string& path, const std::map<std::string, std::string>& metadata,
-                   const LearnerShape& shape, const PrimaryNetworks& nets,
-                   const MixerBundle* mixer) {
+                   const LearnerShape& shape, const PrimaryNetworks& nets, const MixerBundle* mixer,
+                   const PolicyAverage* average) {
   SafetensorsFile file;
   file.metadata = metadata;
   AddShapeMetadata(shape, file);
-  for (int k = 0; k < nets.count(); ++k)
-    nn::AppendParams(*nets.net(k).online_store, false, nets.Prefix(k), file);
-  if (mixer != nullptr && mixer->has_params())
-    nn::AppendParams(*mixer->store, false, "mixer.", file);
+  for (int k = 0; k < nets.count(); ++k) {
+    const nn::ParamStore& store = average ? average->net(k) : *nets.net(k).online_store;
+    nn::AppendParams(store, false, nets.Prefix(k), file);
+  }
+  if (mixer != nullptr && mixer->has_params()) {
+    const nn::ParamStore& store = average ? *average->mixer() : *mixer->store;
+    nn::AppendParams(store, false, "mixer.", file);
+  }
   WriteSafetensors(path, file);
 }
 
@@ -54,7 +58,7 @@ void InitPrimaryFromFile(const std::string& path, PrimaryNetworks& nets) {
 
 void SaveStateFile(const std::string& path, const LearnerShape& shape, long long train_steps,
                    const PrimaryNetworks& nets, const MixerBundle* mixer,
-                   const BatchSampler& sampler) {
+                   const PolicyAverage* average, const BatchSampler& sampler) {
   SafetensorsFile file;
   AddShapeMetadata(shape, file);
   file.metadata["train_steps"] = std::to_string(train_steps);
@@ -73,6 +77,7 @@ void SaveStateFile(const std::string& path, const LearnerShape& shape, long long
     nn::AppendParams(*mixer->target_store, false, "mixer.target.", file);
     if (mixer->adam) AppendAdam(*mixer->adam, "mixer.adam.", file);
   }
+  if (average) average->Append(nets, file);
   for (int k = 0; k < sampler.num_priority_sets(); ++k) {
     std::vector<float> abs_td;
     std::vector<int64_t> counters;
@@ -87,8 +92,8 @@ void SaveStateFile(const std::string& path, const LearnerShape& shape, long long
 }
 
 long long LoadStateFile(const std::string& path, const LearnerShape& shape, PrimaryNetworks& nets,
-                        MixerBundle* mixer, BatchSampler& sampler, bool keeps_priorities,
-                        std::vector<PendingPriorities>& pending) {
+                        MixerBundle* mixer, PolicyAverage* average, BatchSampler& sampler,
+                        bool keeps_priorities, std::vector<PendingPriorities>& pending) {
   const SafetensorsFile file = ReadSafetensors(path);
   CheckShapeMetadata(shape, file, path);
   const long long train_steps = MetaInt(file, "train_steps", path, 0, int64_t{1} << 62);
@@ -108,6 +113,7 @@ long long LoadStateFile(const std::string& path, const LearnerShape& shape, Prim
     nn::CopyParams(file, "mixer.target.", path, *mixer->target_store);
     if (mixer->adam) LoadAdam(file, "mixer.adam.", path, *mixer->adam);
   }
+  if (average) average->Load(file, nets, path);
   pending.clear();
   if (keeps_priorities) {
     for (int k = 0; k < nets.count(); ++k) {

@@ -14,15 +14,18 @@
 #include "sert/agents/batch_sampling.h"
 #include "sert/agents/learner_io.h"
 #include "sert/agents/mixer_bundle.h"
+#include "sert/agents/policy_average.h"
 #include "sert/agents/primary_networks.h"
 
 namespace sert::agents {
 
 // `mixer` is null for a learner without one (MADQN); a mixer without parameters (VDN) is
-// neither written nor read.
+// neither written nor read. `average` (learner.policy_average; null when off): the model holds
+// the averaged weights instead of the online ones, under the same names, and a checkpoint
+// holds them beside the rest.
 void SaveModelFile(const std::string& path, const std::map<std::string, std::string>& metadata,
-                   const LearnerShape& shape, const PrimaryNetworks& nets,
-                   const MixerBundle* mixer);
+                   const LearnerShape& shape, const PrimaryNetworks& nets, const MixerBundle* mixer,
+                   const PolicyAverage* average);
 // Loads the online networks (targets set equal) and the mixer; returns the file's metadata.
 std::map<std::string, std::string> LoadModelFile(const std::string& path, const LearnerShape& shape,
                                                  PrimaryNetworks& nets, MixerBundle* mixer);
@@ -40,11 +43,11 @@ struct PendingPriorities {
 
 void SaveStateFile(const std::string& path, const LearnerShape& shape, long long train_steps,
                    const PrimaryNetworks& nets, const MixerBundle* mixer,
-                   const BatchSampler& sampler);
+                   const PolicyAverage* average, const BatchSampler& sampler);
 // Restores what SaveStateFile wrote and returns the training step count; with
 // `keeps_priorities` the priorities go to `pending` (InputError when they are missing).
 long long LoadStateFile(const std::string& path, const LearnerShape& shape, PrimaryNetworks& nets,
-                        MixerBundle* mixer, BatchSampler& sampler, bool keeps_priorities,
-                        std::vector<PendingPriorities>& pending);
+                        MixerBundle* mixer, PolicyAverage* average, BatchSampler& sampler,
+                        bool keeps_priorities, std::vector<PendingPriorities>& pending);
 
 }  // namespace sert::agents

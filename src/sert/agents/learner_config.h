@@ -56,6 +56,10 @@
 //                           foresaw finishing as soon counts as its own), so that the return
 //                           after the first move is the planner's (Watkins' cut with the
 //                           planner as the target policy, Watkins 1989, Sutton & Barto §12.10)
+//   policy_average = 0      the model saved is an exponential moving average of the online
+//                           networks' weights, p <- r·online + (1 − r)·p after every training
+//                           step at this rate r (agents/policy_average.h; Polyak averaging);
+//                           0: the online networks, as in the paper
 //   safe_moves = false      actions (and the bootstrap max) only over the moves the UAV does
 //                           not know to be blocked (world::SafeMoves): no deadlock of two UAVs
 //                           that pick the same cell step after step
@@ -121,6 +125,7 @@ struct LearnerConfig {
   std::string margin_costs = "none";
   std::string n_step_cut = "none";
   int intermediate_n_step = 0;
+  double policy_average = 0;
   bool safe_moves = false;
 
   template <class V>
@@ -212,6 +217,10 @@ struct LearnerConfig {
                      "where an n-step return stops early: none, or off_label (before a later "
                      "step whose move is off the labelling planner's)",
                      {"none", "off_label"});
+    v.Optional("policy_average", policy_average, 0.0,
+               "rate r of the moving average of the networks' weights saved as the model, "
+               "p <- r*online + (1 - r)*p after every training step (0: the online networks)",
+               Range{0, 1});
     v.Field("safe_moves", safe_moves,
             "act and bootstrap only over moves the UAV does not know to be blocked (a known "
             "obstacle, an earlier UAV's target, a swap), as the planners do");

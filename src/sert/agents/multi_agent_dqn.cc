@@ -12,6 +12,7 @@
 #include "sert/agents/joint_values.h"
 #include "sert/agents/learner_checkpoint.h"
 #include "sert/agents/learner_parts.h"
+#include "sert/agents/policy_average.h"
 #include "sert/agents/primary_networks.h"
 #include "sert/agents/primary_update.h"
 #include "sert/agents/sert_intermediate.h"
@@ -83,6 +84,7 @@ class MultiAgentDqn final : public Learner {
     }
     act_x_.resize(nets_.input_size(), 1);
     sampler_.Attach(nets_, batches_);
+    if (cfg.policy_average > 0) average_.emplace(nets_, Mixer());
   }
 
   const LearnerConfig& config() const override { return cfg_; }
@@ -155,27 +157,31 @@ class MultiAgentDqn final : public Learner {
     return Step(store, nullptr, /*demo_only=*/true);
   }
 
-  void InitPrimaryFrom(const std::string& path) override { InitPrimaryFromFile(path, nets_); }
+  void InitPrimaryFrom(const std::string& path) override {
+    InitPrimaryFromFile(path, nets_);
+    if (average_) average_->Sync(nets_, Mixer());
+  }
 
   // ---- persistence (learner_checkpoint.h) ----
   void SaveModel(const std::string& path,
                  const std::map<std::string, std::string>& metadata) const override {
-    SaveModelFile(path, metadata, Shape(), nets_, Mixer());
+    SaveModelFile(path, metadata, Shape(), nets_, Mixer(), Average());
   }
 
   std::map<std::string, std::string> LoadModel(const std::string& path) override {
     auto metadata = LoadModelFile(path, Shape(), nets_, Mixer());
     if (sert_) sert_->SyncCopies();
+    if (average_) average_->Sync(nets_, Mixer());
     return metadata;
   }
 
   void SaveState(const std::string& path) const override {
-    SaveStateFile(path, Shape(), train_steps_, nets_, Mixer(), sampler_);
+    SaveStateFile(path, Shape(), train_steps_, nets_, Mixer(), Average(), sampler_);
   }
 
   void LoadState(const std::string& path) override {
-    train_steps_ = LoadStateFile(path, Shape(), nets_, Mixer(), sampler_, rcfg_.KeepsPriorities(),
-                                 pending_priorities_);
+    train_steps_ = LoadStateFile(path, Shape(), nets_, Mixer(), Average(), sampler_,
+                                 rcfg_.KeepsPriorities(), pending_priorities_);
     if (sert_) sert_->SyncCopies();
   }
 
@@ -207,6 +213,8 @@ class MultiAgentDqn final : public Learner {
     if (joint_update_) return &joint_update_->bundle();
     return nullptr;
   }
+  const PolicyAverage* Average() const { return average_ ? &*average_ : nullptr; }
+  PolicyAverage* Average() { return average_ ? &*average_ : nullptr; }
 
   TrainStats Step(const TransitionStore& store, const Env* env, bool demo_only) {
     SERT_CHECK(store.local_size() == nets_.obs_size());  // the store encodes in our frame
@@ -236,9 +244,10 @@ class MultiAgentDqn final : public Learner {
         break;
     }
     train_steps_ = step;
-    if (train_steps_ % cfg_.target_update_interval == 0) {
+    if (train_steps_ % cfg_.target_update_interval == 0 || average_) {
       const auto t0 = Clock::now();
-      UpdateTargets();
+      if (train_steps_ % cfg_.target_update_interval == 0) UpdateTargets();
+      if (average_) average_->Update(nets_, Mixer(), static_cast<float>(cfg_.policy_average));
       times_.sync_s += Seconds(t0);
     }
     stats.trained = true;
@@ -415,6 +424,7 @@ class MultiAgentDqn final : public Learner {
   std::vector<float> v_int_;  // per union column (SERT-DQN)
   std::optional<SertIntermediate> sert_;
   std::optional<JointUpdate> joint_update_;
+  std::optional<PolicyAverage> average_;  // learner.policy_average > 0
   std::vector<PendingPriorities> pending_priorities_;
   const TransitionStore* store_ = nullptr;
   const Env* env_ = nullptr;

@@ -79,4 +79,19 @@ void SoftUpdate(const ParamStore& online, ParamStore& target, float tau) {
 
 void HardUpdate(const ParamStore& online, ParamStore& target) { SoftUpdate(online, target, 1.0f); }
 
+void CloneStore(const ParamStore& source, ParamStore& copy) {
+  SERT_CHECK(copy.Size() == 0 && copy.Tensors().empty());
+  for (const auto& t : source.Tensors()) {
+    if (t.shape.size() == 2) {
+      copy.AddMatrix(t.name, static_cast<int>(t.shape[0]), static_cast<int>(t.shape[1]));
+    } else {
+      SERT_CHECK(t.shape.size() == 1);
+      copy.AddVector(t.name, static_cast<int>(t.shape[0]));
+    }
+  }
+  for (const auto& g : source.Groups()) copy.AddGroup(g.name, g.begin, g.end);
+  SERT_CHECK(copy.SameLayout(source));
+  HardUpdate(source, copy);
+}
+
 }  // namespace sert::nn

@@ -93,5 +93,9 @@ class ParamStore {
 // copies exactly. The stores must have the same layout.
 void SoftUpdate(const ParamStore& online, ParamStore& target, float tau);
 void HardUpdate(const ParamStore& online, ParamStore& target);
+// Registers `source`'s tensors and groups in the empty store `copy`, in the same order (so the
+// layouts are the same), and copies their values: a store of its own for a copy of a network's
+// weights that no network reads (agents/policy_average.h).
+void CloneStore(const ParamStore& source, ParamStore& copy);
 
 }  // namespace sert::nn
