@@ -9,18 +9,21 @@
 // episodes pinned (a run pins 1000) and a training step every 8 env steps (the time per
 // iteration is then the mean over the steps with and without one), `strong-dagger` as
 // `strong-rollout` plus the rollout planner's label on every UAV-step (learner.expert_labels),
-// `strong-ties` (the default of `sert train`) as `strong-dagger` with the planner's foreseen
-// steps per move beside each label (learner.margin_costs).
+// `strong-ties` as `strong-dagger` with the planner's foreseen steps per move beside each label
+// (learner.margin_costs), `strong-average` (the default of `sert train`) as `strong-ties` with
+// the moving average of the weights that the run saves (learner.policy_average; its 3000
+// demonstration episodes are setup, pinned here to 100 as the others').
 // The counters break one step down, in ms of wall time: teacher (the labelling planner's
 // moves), act (every UAV's ε-greedy choice), env (step and replay commit), sample
 // (batches with the similarity sampler's TD scoring), targets (bootstrap values, v_int), updates
-// (primaries and mixer), sync (soft target updates); and cpu_ms, the process CPU time per step.
+// (primaries and mixer), sync (soft target updates, the policy average); and cpu_ms, the
+// process CPU time per step.
 //
-// The strong-rollout, strong-dagger and strong-ties rows time the same env steps in every run (a
-// fixed count: 2000 on paper-small, 300 on paper-large, after the same warm-up from the same
-// seeds), so that two builds or the two rows compare the same work: the labelling planner's cost
-// depends on the states it is asked about (here an untrained network's at ε = 0.1). The other
-// rows, at 3-35 ms per step, run for the bench's minimum time.
+// The strong-rollout, strong-dagger, strong-ties and strong-average rows time the same env steps
+// in every run (a fixed count: 2000 on paper-small, 300 on paper-large, after the same warm-up
+// from the same seeds), so that two builds or the rows compare the same work: the labelling
+// planner's cost depends on the states it is asked about (here an untrained network's at ε = 0.1).
+// The other rows, at 3-35 ms per step, run for the bench's minimum time.
 //
 //   BM_TrainEnvStep/<scenario>_<learner preset>/threads:T
 //     small_5x5_2uav = paper-small, large_15x15_5uav = paper-large
@@ -166,6 +169,9 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_dagger, "paper-small", 
 BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_ties, "paper-small", "strong-ties")
     ->Apply(ThreadRows)
     ->Iterations(2000);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, small_5x5_2uav_strong_average, "paper-small", "strong-average")
+    ->Apply(ThreadRows)
+    ->Iterations(2000);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_paper, "paper-large", "paper")
     ->Apply(ThreadRows);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_tuned, "paper-large", "tuned")
@@ -179,6 +185,9 @@ BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_dagger, "paper-large"
     ->Apply(ThreadRows)
     ->Iterations(300);
 BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_ties, "paper-large", "strong-ties")
+    ->Apply(ThreadRows)
+    ->Iterations(300);
+BENCHMARK_CAPTURE(BM_TrainEnvStep, large_15x15_5uav_strong_average, "paper-large", "strong-average")
     ->Apply(ThreadRows)
     ->Iterations(300);
 

@@ -116,6 +116,19 @@ TEST(LearnerPresets, StrongTiesIsStrongDaggerWithTheMarginSparingTies) {
   EXPECT_EQ(config::ToToml(dagger), config::ToToml(ties));
 }
 
+TEST(LearnerPresets, StrongAverageIsStrongTiesWithMoreDemonstrationsAndTheAveragedModel) {
+  LearnerConfig ties = PresetLearner("strong-ties");
+  const LearnerConfig average = PresetLearner("strong-average");
+  EXPECT_EQ(average.demo_episodes, 3000);
+  EXPECT_EQ(ties.demo_episodes, 1000);
+  EXPECT_DOUBLE_EQ(average.policy_average, average.tau);  // the target networks' rate
+  EXPECT_DOUBLE_EQ(ties.policy_average, 0.0);
+  EXPECT_EQ(average.target_update_interval, 1);
+  ties.demo_episodes = average.demo_episodes;
+  ties.policy_average = average.policy_average;
+  EXPECT_EQ(config::ToToml(ties), config::ToToml(average));
+}
+
 TEST(LearnerPresets, TheConfigsOwnKeysWin) {
   toml::table t = config::ParseToml("[learner]\ntau = 0.25\nalgo = \"qmix\"\n", "test");
   ApplyLearnerPreset(t, "tuned");

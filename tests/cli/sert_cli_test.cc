@@ -219,8 +219,8 @@ TEST_F(SertCli, SeedsOutOfRangeAreRefusedNotWrapped) {
   ExpectInputError("train --preset paper-small --seed -1 --out r", "--seed = '-1'");
 }
 
-TEST_F(SertCli, TrainUsesTheStrongTiesLearnerUnlessAPresetIsNamed) {
-  // No --learner-preset: the default preset (strong-ties; strong for qmix and vdn, which
+TEST_F(SertCli, TrainUsesTheStrongAverageLearnerUnlessAPresetIsNamed) {
+  // No --learner-preset: the default preset (strong-average; strong for qmix and vdn, which
   // cannot take demonstrations); `paper` keeps Table 1's values. No training step runs
   // (learning_starts) and the demonstrations are cut short: the test is about the config
   // (fast under ASan).
@@ -228,7 +228,7 @@ TEST_F(SertCli, TrainUsesTheStrongTiesLearnerUnlessAPresetIsNamed) {
       " --set learner.learning_starts=100000 --set learner.demo_episodes=1 "
       "--set learner.pretrain_steps=1 ";
   ASSERT_EQ(Run("train --preset paper-small --episodes 2 --seed 1 --out d" + quick), 0) << err_;
-  EXPECT_THAT(out_, HasSubstr("learner preset strong-ties"));
+  EXPECT_THAT(out_, HasSubstr("learner preset strong-average"));
   const std::string d = Slurp(dir_ / "d" / "config.toml");
   EXPECT_THAT(d, HasSubstr("observation = 'window'"));
   EXPECT_THAT(d, HasSubstr("shared_network = true"));
@@ -236,6 +236,7 @@ TEST_F(SertCli, TrainUsesTheStrongTiesLearnerUnlessAPresetIsNamed) {
   EXPECT_THAT(d, HasSubstr("expert_labels = true"));
   EXPECT_THAT(d, HasSubstr("train_every = 8"));
   EXPECT_THAT(d, HasSubstr("margin_costs = 'ties'"));
+  EXPECT_THAT(d, HasSubstr("policy_average = 0.005"));
   ASSERT_EQ(Run("train --preset paper-small --algo qmix --episodes 2 --seed 1 --out q "
                 "--set learner.learning_starts=100000"),
             0)
@@ -269,12 +270,14 @@ TEST_F(SertCli, TheCommittedModelsEvaluate) {
   const std::string large = std::string(SERT_SOURCE_DIR) + "/models/paper-large-strong";
   ASSERT_EQ(Run("eval --run " + large + " --episodes 5 --seed 1 --out l"), 0) << err_;
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
-  // models/paper-large and models/paper-small-ties: the default learner, strong-ties
+  // models/paper-large and models/paper-small-average: the default learner, strong-average
+  // (strong-ties with the averaged weights); paper-large-ties and paper-small-ties: strong-ties
   // (demonstrations of the rollout planner and its tie-aware labels); paper-small-dagger:
   // strong-dagger (its plain labels); paper-large-rollout and paper-small-rollout:
   // strong-rollout (the demonstrations alone); flown with the loop guard as README shows.
   for (const auto& [model, episodes, seed] :
-       {std::tuple{"paper-large", 5, 1}, std::tuple{"paper-small-ties", 20, 7},
+       {std::tuple{"paper-large", 5, 1}, std::tuple{"paper-small-average", 20, 7},
+        std::tuple{"paper-large-ties", 5, 1}, std::tuple{"paper-small-ties", 20, 7},
         std::tuple{"paper-small-dagger", 20, 7}, std::tuple{"paper-large-rollout", 5, 1},
         std::tuple{"paper-small-rollout", 20, 7}}) {
     const std::string dir = std::string(SERT_SOURCE_DIR) + "/models/" + model;

@@ -35,10 +35,10 @@ TEST(PresetRunConfig, ScenarioPresetWithTheLearnerPresetsKeys) {
 }
 
 TEST(PresetRunConfig, StrongIsTheExperimentsDefaultLearnerWithoutDemonstrations) {
-  // sert experiment run's default; sert train's is strong-ties, strong for qmix and vdn.
+  // sert experiment run's default; sert train's is strong-average, strong for qmix and vdn.
   EXPECT_EQ(agents::kDefaultLearnerPreset, "strong");
-  EXPECT_EQ(agents::DefaultTrainLearnerPreset("sert-dqn"), "strong-ties");
-  EXPECT_EQ(agents::DefaultTrainLearnerPreset("madqn"), "strong-ties");
+  EXPECT_EQ(agents::DefaultTrainLearnerPreset("sert-dqn"), "strong-average");
+  EXPECT_EQ(agents::DefaultTrainLearnerPreset("madqn"), "strong-average");
   EXPECT_EQ(agents::DefaultTrainLearnerPreset("qmix"), "strong");
   EXPECT_EQ(agents::DefaultTrainLearnerPreset("vdn"), "strong");
   const RunConfig strong = PresetRunConfig("paper-small", "strong");

@@ -53,10 +53,14 @@ pretrain_steps = 20000
 // "`strong-rollout`"); each preset below adds its share of each batch from them.
 constexpr std::string_view kRolloutDemoKeys = R"(
 demonstrations = "rollout"
-demo_episodes = 1000
 margin_decay_steps = 0
 pretrain_steps = 20000
 train_every = 8
+)";
+
+// How many rollout demonstration episodes: 1000, or 3000 for strong-average.
+constexpr std::string_view kRolloutEpisodes = R"(
+demo_episodes = 1000
 )";
 
 // strong-rollout: nine tenths of each batch from the demonstrations.
@@ -80,16 +84,28 @@ constexpr std::string_view kTiesKeys = R"(
 margin_costs = "ties"
 )";
 
+// strong-average: strong-ties with 3000 demonstration episodes instead of 1000, and the model an
+// exponential moving average of the weights at the target networks' rate (learner.policy_average;
+// with tau = 0.005 every training step it is the target networks; docs/results/learning-strong
+// "`strong-average`").
+constexpr std::string_view kAverageKeys = R"(
+demo_episodes = 3000
+policy_average = 0.005
+)";
+
 }  // namespace
 
 const std::vector<LearnerPreset>& LearnerPresets() {
   static const std::string strong_demos = std::string(kStrongKeys) + std::string(kDemoKeys);
   static const std::string strong_exact = std::string(kStrongKeys) + std::string(kExactDemoKeys);
+  static const std::string rollout = std::string(kStrongKeys) + std::string(kRolloutDemoKeys);
   static const std::string strong_rollout =
-      std::string(kStrongKeys) + std::string(kRolloutDemoKeys) + std::string(kRolloutOnlyKeys);
+      rollout + std::string(kRolloutEpisodes) + std::string(kRolloutOnlyKeys);
   static const std::string strong_dagger =
-      std::string(kStrongKeys) + std::string(kRolloutDemoKeys) + std::string(kDaggerKeys);
+      rollout + std::string(kRolloutEpisodes) + std::string(kDaggerKeys);
   static const std::string strong_ties = strong_dagger + std::string(kTiesKeys);
+  static const std::string strong_average =
+      rollout + std::string(kDaggerKeys) + std::string(kTiesKeys) + std::string(kAverageKeys);
   static const std::vector<LearnerPreset> kPresets = {
       {"paper", "paper Table 1 / DESIGN.md 4 exactly (the defaults)", ""},
       {"tuned",
@@ -128,14 +144,18 @@ double_q = true
        strong_dagger},
       {"strong-ties",
        "strong-dagger, with the large-margin loss sparing every move the rollout planner "
-       "foresees finishing as soon as its label (the default)",
+       "foresees finishing as soon as its label",
        strong_ties},
+      {"strong-average",
+       "strong-ties, with 3000 demonstration episodes and the model a moving average of the "
+       "networks' weights (the default)",
+       strong_average},
   };
   return kPresets;
 }
 
 std::string_view DefaultTrainLearnerPreset(std::string_view algo) {
-  return algo == "qmix" || algo == "vdn" ? kDefaultLearnerPreset : "strong-ties";
+  return algo == "qmix" || algo == "vdn" ? kDefaultLearnerPreset : "strong-average";
 }
 
 std::string LearnerPresetNames() {

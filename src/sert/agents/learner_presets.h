@@ -24,7 +24,10 @@
 //   strong-ties  strong-dagger with the margin sparing every move the rollout planner's
 //          lookahead foresees finishing as soon as its label (learner.margin_costs = "ties"):
 //          the label is the set of moves as good as the planner's
-// `sert train` applies DefaultTrainLearnerPreset (strong-ties; strong for qmix and vdn) and
+//   strong-average  strong-ties with 3000 demonstration episodes instead of 1000, and the
+//          saved model the moving average of the networks' weights at the target rate
+//          (learner.policy_average = 0.005: Polyak averaging), not the online networks
+// `sert train` applies DefaultTrainLearnerPreset (strong-average; strong for qmix and vdn) and
 // `sert experiment run` kDefaultLearnerPreset (strong) when none is named;
 // `--learner-preset paper` reproduces the paper's algorithm and numbers exactly.
 #pragma once
@@ -46,7 +49,7 @@ struct LearnerPreset {
 const std::vector<LearnerPreset>& LearnerPresets();
 
 // "paper, tuned, strong, strong-demos, strong-exact, strong-rollout, strong-dagger,
-// strong-ties": the names,
+// strong-ties, strong-average": the names,
 // for help texts and messages.
 std::string LearnerPresetNames();
 
@@ -58,7 +61,7 @@ const LearnerPreset& FindLearnerPreset(std::string_view name);
 // run every algorithm on the same settings, without demonstrations.
 inline constexpr std::string_view kDefaultLearnerPreset = "strong";
 
-// The preset of `sert train` when none is named: strong-ties for learners with a primary
+// The preset of `sert train` when none is named: strong-average for learners with a primary
 // loss (sert-dqn, madqn), strong for the joint-loss ones (qmix, vdn), which cannot take
 // demonstrations. `sert train` prints the preset it applied.
 std::string_view DefaultTrainLearnerPreset(std::string_view algo);
