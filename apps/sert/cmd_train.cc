@@ -32,7 +32,7 @@ struct TrainArgs {
   int threads = 0;
   std::string out_dir;
   std::string resume_dir;
-  std::string learner_preset;  // --learner-preset: paper | tuned | strong (default)
+  std::string learner_preset;  // --learner-preset (default: agents::DefaultTrainLearnerPreset)
   std::string fleet_sizes;     // "1,2,3": a policy bank, one sub-run per fleet size
 };
 

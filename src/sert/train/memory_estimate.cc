@@ -42,8 +42,10 @@ MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, b
     fan_in = out;
   }
   MemoryEstimate e;
-  // Online values and gradients, target values, Adam's m and v, a staging copy on load.
-  e.networks_bytes = n * params * 6 * kFloat;
+  // Online values and gradients, target values, Adam's m and v, a staging copy on load, and
+  // with learner.policy_average the averaged weights.
+  const double average = lc.policy_average > 0 ? 1 : 0;
+  e.networks_bytes = n * params * (6 + average) * kFloat;
   // Inputs and per-layer pre-activations, activations and gradients over the widest batch
   // (the union of next states for the targets, 3B for similarity candidates).
   const double cols = std::max(union_cols, 3 * batch);
@@ -54,7 +56,7 @@ MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, b
     // Hypernetwork: state → hidden → weights of the N-input mixing layer and its bias.
     const double mixer_params = (state + 1) * h + (h + 1) * (n + 2) * h;
     const double copies = lc.algo == "sert-dqn" ? n + 3 : 2;  // online, target, target copies
-    e.networks_bytes += mixer_params * (copies + 4) * kFloat;
+    e.networks_bytes += mixer_params * (copies + 4 + average) * kFloat;
     // Per column: the state, the hidden layer and the generated weights, forward and back.
     e.activations_bytes += union_cols * (state + h * (n + 3)) * 3 * kFloat;
   }
