@@ -96,39 +96,41 @@ TEST_P(AveragePerAlgo, TheModelIsTheMovingAverageOfTheOnlineWeights) {
   EXPECT_GT(moved, 1e-3) << "the average should differ from the online weights after 9 steps";
 }
 
+// The model file and the checkpoint of `cfg`'s learner after `steps` training steps.
+struct Saved {
+  SafetensorsFile model;
+  SafetensorsFile checkpoint;
+};
+Saved TrainAndSave(const LearnerConfig& cfg, int steps) {
+  Playground pg(4, 4, 2, ObsKindOf(cfg.algo), 300);
+  TempDir dir;
+  const auto learner = MakeOne(cfg, *pg.world, 3);
+  for (int step = 0; step < steps; ++step) learner->TrainStep(pg.store, pg.env);
+  const std::string model = dir.Sub("model.safetensors");
+  const std::string state = dir.Sub("state.safetensors");
+  learner->SaveModel(model, {});
+  learner->SaveState(state);
+  return {ReadSafetensors(model), ReadSafetensors(state)};
+}
+
 TEST_P(AveragePerAlgo, AtTheTargetRateTheModelIsTheTargetNetworks) {
   LearnerConfig cfg = Averaging(GetParam(), 0.25);
   cfg.tau = 0.25;
   cfg.target_update_interval = 1;
-  Playground pg(4, 4, 2, ObsKindOf(GetParam()), 300);
-  TempDir dir;
-  const auto learner = MakeOne(cfg, *pg.world, 3);
-  for (int step = 0; step < 6; ++step) learner->TrainStep(pg.store, pg.env);
-  const std::string model = dir.Sub("model.safetensors");
-  const std::string state = dir.Sub("state.safetensors");
-  learner->SaveModel(model, {});
-  learner->SaveState(state);
-  const SafetensorsFile checkpoint = ReadSafetensors(state);
-  for (const auto& [name, t] : ReadSafetensors(model).tensors) {
-    EXPECT_EQ(t.ToF32(), checkpoint.tensors.at(Beside(name, "target")).ToF32()) << name;
-    EXPECT_EQ(t.ToF32(), checkpoint.tensors.at(Beside(name, "average")).ToF32()) << name;
-    EXPECT_NE(t.ToF32(), checkpoint.tensors.at(name).ToF32()) << name << " is the online tensor";
+  const Saved saved = TrainAndSave(cfg, 6);
+  for (const auto& [name, t] : saved.model.tensors) {
+    EXPECT_EQ(t.ToF32(), saved.checkpoint.tensors.at(Beside(name, "target")).ToF32()) << name;
+    EXPECT_EQ(t.ToF32(), saved.checkpoint.tensors.at(Beside(name, "average")).ToF32()) << name;
+    EXPECT_NE(t.ToF32(), saved.checkpoint.tensors.at(name).ToF32())
+        << name << " is the online tensor";
   }
 }
 
 TEST_P(AveragePerAlgo, WithoutTheKeyTheModelIsTheOnlineNetworks) {
-  Playground pg(4, 4, 2, ObsKindOf(GetParam()), 300);
-  TempDir dir;
-  const auto learner = MakeOne(TinyConfig(GetParam()), *pg.world, 3);
-  for (int step = 0; step < 4; ++step) learner->TrainStep(pg.store, pg.env);
-  const std::string model = dir.Sub("model.safetensors");
-  const std::string state = dir.Sub("state.safetensors");
-  learner->SaveModel(model, {});
-  learner->SaveState(state);
-  const SafetensorsFile checkpoint = ReadSafetensors(state);
-  for (const auto& [name, t] : ReadSafetensors(model).tensors) {
-    EXPECT_EQ(t.ToF32(), checkpoint.tensors.at(name).ToF32()) << name;
-    EXPECT_EQ(checkpoint.tensors.count(Beside(name, "average")), 0u) << name;
+  const Saved saved = TrainAndSave(TinyConfig(GetParam()), 4);
+  for (const auto& [name, t] : saved.model.tensors) {
+    EXPECT_EQ(t.ToF32(), saved.checkpoint.tensors.at(name).ToF32()) << name;
+    EXPECT_EQ(saved.checkpoint.tensors.count(Beside(name, "average")), 0u) << name;
   }
 }
 
