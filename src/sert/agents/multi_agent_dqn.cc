@@ -244,9 +244,10 @@ class MultiAgentDqn final : public Learner {
         break;
     }
     train_steps_ = step;
-    if (train_steps_ % cfg_.target_update_interval == 0 || average_) {
+    const bool target_update = train_steps_ % cfg_.target_update_interval == 0;
+    if (target_update || average_) {
       const auto t0 = Clock::now();
-      if (train_steps_ % cfg_.target_update_interval == 0) UpdateTargets();
+      if (target_update) UpdateTargets();
       if (average_) average_->Update(nets_, Mixer(), static_cast<float>(cfg_.policy_average));
       times_.sync_s += Seconds(t0);
     }

@@ -6,18 +6,12 @@
 
 namespace sert::agents {
 
-namespace {
-
-bool KeepsMixer(const MixerBundle* mixer) { return mixer != nullptr && mixer->has_params(); }
-
-}  // namespace
-
 PolicyAverage::PolicyAverage(const PrimaryNetworks& nets, const MixerBundle* mixer) {
   for (int k = 0; k < nets.count(); ++k) {
     nets_.push_back(std::make_unique<nn::ParamStore>());
     nn::CloneStore(*nets.net(k).online_store, *nets_.back());
   }
-  if (KeepsMixer(mixer)) {
+  if (mixer != nullptr && mixer->has_params()) {
     mixer_ = std::make_unique<nn::ParamStore>();
     nn::CloneStore(*mixer->store, *mixer_);
   }
