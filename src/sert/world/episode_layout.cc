@@ -24,7 +24,24 @@ void EpisodeLayout::Draw(const World& world, Rng& rng, const std::vector<uint8_t
 
 void EpisodeLayout::DrawOnce(const World& world, Rng& rng, Rng& fixed_obstacle_rng) {
   const auto& cfg = world.config();
-  truth_ = world.base_map();
+  if (world.generator() == MapGenerator::kNone) {
+    truth_ = world.base_map();
+  } else {
+    // A fresh layout with room for the fleet and the random obstacles (a few draws at most).
+    const int needed = world.num_uavs() + cfg.map.obstacles + 1;
+    for (int draw = 0;; ++draw) {
+      truth_ = GenerateLayout(world.generator(), world.rows(), world.cols(),
+                              cfg.map.generator_density, rng, world.crop_source());
+      if (truth_.CountFree() >= needed) break;
+      if (draw == 100) {
+        ThrowInput(
+            "map.generator = \"{}\" at density {} leaves fewer than the {} free cells of {} "
+            "UAVs and map.obstacles = {} on {} x {} cells in 100 draws",
+            cfg.map.generator, cfg.map.generator_density, needed, world.num_uavs(),
+            cfg.map.obstacles, world.rows(), world.cols());
+      }
+    }
+  }
   const auto& fixed = world.fixed_starts();
   Rng& obstacle_rng = cfg.map.redraw_obstacles ? rng : fixed_obstacle_rng;
   truth_.AddRandomObstacles(cfg.map.obstacles, fixed, obstacle_rng);

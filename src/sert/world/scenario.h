@@ -48,12 +48,23 @@ struct MapConfig {
   std::string file;              // MovingAI .map or ASCII grid; empty: open area of [area]
   int obstacles = 1;             // random single-cell obstacles added per episode
   bool redraw_obstacles = true;  // new random obstacles every episode (paper §5.2)
+  // A fresh layout per episode of a family (map_generators.h): none | rooms | offices |
+  // shelves | blocks | caves | crops (a window of map.file), on the [area]'s grid.
+  std::string generator = "none";
+  double generator_density = 0.2;  // the share of blocked cells a generator aims at
 
   template <class V>
   void Visit(V& v) {
     v.Field("file", file, "map file (MovingAI .map or ASCII); empty: open area");
     v.Field("obstacles", obstacles, "random single-cell obstacles", Range{0, 1e6});
     v.Field("redraw_obstacles", redraw_obstacles, "draw new random obstacles each episode");
+    // Optional: listed in a config.toml only when set, so published configs keep their hash.
+    v.OptionalChoice("generator", generator, "none",
+                     "a fresh layout per episode: none, rooms, offices, shelves, blocks, caves, "
+                     "crops (a window of map.file)",
+                     {"none", "rooms", "offices", "shelves", "blocks", "caves", "crops"});
+    v.Optional("generator_density", generator_density, 0.2,
+               "the share of blocked cells the layout generator aims at", Range{0, 0.35});
   }
 };
 

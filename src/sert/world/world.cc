@@ -63,7 +63,24 @@ std::shared_ptr<const World> World::Make(const ScenarioConfig& cfg, const std::s
     const double r_fov = area.altitude_m * std::tan(area.camera_half_angle_deg * kPi / 180.0);
     w->cell_m_ = std::sqrt(2.0) * r_fov;  // inscribed square of the footprint
   }
-  if (!cfg.map.file.empty()) {
+  w->generator_ = ParseMapGenerator(cfg.map.generator);
+  const bool generated = w->generator_ != MapGenerator::kNone;
+  if (generated && w->generator_ != MapGenerator::kCrops && !cfg.map.file.empty()) {
+    ThrowInput(
+        "config error: map.generator = \"{}\" draws the whole grid each episode; map.file "
+        "must be empty (\"crops\" cuts windows of map.file)",
+        cfg.map.generator);
+  }
+  if (generated && !cfg.fleet.starts.empty()) {
+    ThrowInput(
+        "config error: map.generator = \"{}\" draws a fresh layout each episode, so the "
+        "starts are drawn on its free cells: fleet.starts must be empty",
+        cfg.map.generator);
+  }
+  if (w->generator_ == MapGenerator::kCrops && cfg.map.file.empty()) {
+    ThrowInput("config error: map.generator = \"crops\" cuts windows of map.file, which is empty");
+  }
+  if (!cfg.map.file.empty() && !generated) {
     w->map_ = LoadMap(ResolveMapPath(cfg.map.file, base_dir));
   } else {
     const double rows = std::ceil(area.height_m / w->cell_m_ - 1e-9);
@@ -73,6 +90,16 @@ std::shared_ptr<const World> World::Make(const ScenarioConfig& cfg, const std::s
                  area.width_m, area.height_m, w->cell_m_, rows, cols);
     }
     w->map_ = GridMap(static_cast<int>(rows), static_cast<int>(cols));
+  }
+  if (w->generator_ == MapGenerator::kCrops) {
+    w->crop_source_ = LoadMap(ResolveMapPath(cfg.map.file, base_dir));
+    if (w->crop_source_->rows() < w->map_.rows() || w->crop_source_->cols() < w->map_.cols()) {
+      ThrowInput(
+          "config error: map.generator = \"crops\" cuts {} x {} windows of map '{}', which has "
+          "{} x {} cells",
+          w->map_.rows(), w->map_.cols(), cfg.map.file, w->crop_source_->rows(),
+          w->crop_source_->cols());
+    }
   }
   const GridMap& map = w->map_;
   w->num_uavs_ = cfg.fleet.uavs;

@@ -1,14 +1,17 @@
 // The immutable world of a scenario (DESIGN.md §2): grid size, cell side and step duration,
-// endurance in steps, the base map (loaded or open, before random obstacles), fixed starts and
-// the UGV's cell. Built once from a validated ScenarioConfig and shared by every episode;
+// endurance in steps, the base map (loaded or open, before random obstacles; with
+// map.generator the open grid each episode's generated layout replaces), fixed starts and the
+// UGV's cell. Built once from a validated ScenarioConfig and shared by every episode;
 // the mutable part of an episode lives in Env.
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "sert/world/grid_map.h"
+#include "sert/world/map_generators.h"
 #include "sert/world/scenario.h"
 
 namespace sert::world {
@@ -34,6 +37,9 @@ class World {
   double dt_s() const { return dt_s_; }  // one move of cell_m at speed_mps
   int max_steps() const { return max_steps_; }
   const GridMap& base_map() const { return map_; }
+  // map.generator, parsed; the map a crop is cut from (MapGenerator::kCrops only, else null).
+  MapGenerator generator() const { return generator_; }
+  const GridMap* crop_source() const { return crop_source_ ? &*crop_source_ : nullptr; }
   const std::vector<Pos>& fixed_starts() const { return starts_; }  // empty: random
   Pos UgvCellAt(int step) const;
   const RewardConfig& rewards() const { return cfg_.rewards; }
@@ -42,6 +48,8 @@ class World {
   World() = default;
   ScenarioConfig cfg_;
   GridMap map_;
+  MapGenerator generator_ = MapGenerator::kNone;
+  std::optional<GridMap> crop_source_;
   std::vector<Pos> starts_;
   int num_uavs_ = 0;
   double cell_m_ = 0;
