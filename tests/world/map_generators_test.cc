@@ -114,6 +114,25 @@ TEST(MapGenerators, TheDensityComesNearItsTarget) {
   }
 }
 
+TEST(MapGenerators, MixedDrawsEveryFamilyFromTheStream) {
+  // Each mixed layout is the layout of one family drawn by the stream before it: the same
+  // stream with that family's generator, after the draw, gives the same cells.
+  std::set<int> families;
+  for (uint64_t seed = 1; seed <= 60; ++seed) {
+    Rng mixed(seed), pick(seed);
+    const GridMap layout = GenerateLayout(MapGenerator::kMixed, 16, 16, 0.25, mixed);
+    const auto family = static_cast<MapGenerator>(pick.UniformInt(6));
+    families.insert(static_cast<int>(family));
+    if (family == MapGenerator::kNone) {
+      EXPECT_EQ(layout.CountFree(), 16 * 16);
+    } else {
+      EXPECT_EQ(layout.ToAscii(), GenerateLayout(family, 16, 16, 0.25, pick).ToAscii());
+    }
+    EXPECT_EQ(Reached(layout), layout.CountFree());
+  }
+  EXPECT_EQ(families.size(), 6u);
+}
+
 TEST(MapGenerators, ACropIsAWindowOfItsSource) {
   GridMap source(12, 14);
   Rng fill(3);

@@ -260,7 +260,7 @@ void Crop(GridMap& map, const GridMap& source, Rng& rng) {
 
 const std::vector<std::string_view>& MapGeneratorNames() {
   static const std::vector<std::string_view> kNames = {"none",   "rooms", "offices", "shelves",
-                                                       "blocks", "caves", "crops"};
+                                                       "blocks", "caves", "crops",   "mixed"};
   return kNames;
 }
 
@@ -309,7 +309,13 @@ int KeepLargestFreeRegion(GridMap& map) {
 GridMap GenerateLayout(MapGenerator kind, int rows, int cols, double density, Rng& rng,
                        const GridMap* source) {
   GridMap map(rows, cols);
+  if (kind == MapGenerator::kMixed) {
+    // none, rooms, offices, shelves, blocks, caves: the enum's first six.
+    kind = static_cast<MapGenerator>(rng.UniformInt(6));
+  }
   switch (kind) {
+    case MapGenerator::kMixed:
+      break;
     case MapGenerator::kNone:
       break;
     case MapGenerator::kRooms:

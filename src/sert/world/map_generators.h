@@ -13,6 +13,8 @@
 //   blocks   a city: rectangular buildings of random size on lots of a street grid
 //   caves    cellular automata (random fill, then four rounds of the 4-5 rule): terrain
 //   crops    a random window of a sample map (map.file), e.g. a crop of AR0205SR
+//   mixed    each layout from one of rooms, offices, shelves, blocks, caves or the open grid,
+//            drawn uniformly from the stream (a family of families, for training)
 // Every family keeps only the largest 4-connected region of free cells (the rest is blocked),
 // so every free cell is reachable from any start. Starts are drawn on free cells afterwards
 // (episode_layout.h). Deterministic given the stream.
@@ -25,7 +27,7 @@
 
 namespace sert::world {
 
-enum class MapGenerator { kNone, kRooms, kOffices, kShelves, kBlocks, kCaves, kCrops };
+enum class MapGenerator { kNone, kRooms, kOffices, kShelves, kBlocks, kCaves, kCrops, kMixed };
 
 // The spellings of map.generator, in enum order ("none", "rooms", …).
 const std::vector<std::string_view>& MapGeneratorNames();

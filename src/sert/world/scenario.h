@@ -49,7 +49,7 @@ struct MapConfig {
   int obstacles = 1;             // random single-cell obstacles added per episode
   bool redraw_obstacles = true;  // new random obstacles every episode (paper §5.2)
   // A fresh layout per episode of a family (map_generators.h): none | rooms | offices |
-  // shelves | blocks | caves | crops (a window of map.file), on the [area]'s grid.
+  // shelves | blocks | caves | crops (a window of map.file) | mixed, on the [area]'s grid.
   std::string generator = "none";
   double generator_density = 0.2;  // the share of blocked cells a generator aims at
 
@@ -61,8 +61,9 @@ struct MapConfig {
     // Optional: listed in a config.toml only when set, so published configs keep their hash.
     v.OptionalChoice("generator", generator, "none",
                      "a fresh layout per episode: none, rooms, offices, shelves, blocks, caves, "
-                     "crops (a window of map.file)",
-                     {"none", "rooms", "offices", "shelves", "blocks", "caves", "crops"});
+                     "crops (a window of map.file), mixed (one of the others but crops, per "
+                     "layout)",
+                     {"none", "rooms", "offices", "shelves", "blocks", "caves", "crops", "mixed"});
     v.Optional("generator_density", generator_density, 0.2,
                "the share of blocked cells the layout generator aims at", Range{0, 0.35});
   }
