@@ -128,7 +128,7 @@ TEST(PlanReplay, FactoryLoadsPlanFiles) {
               HasSubstr("only read by planner 'plan'"));
   EXPECT_THAT(ErrorOf([&] { MakePlanner("astar", *world); }),
               HasSubstr("unknown planner 'astar' (known planners: greedy, boustrophedon, "
-                        "random, plan, optimal, optimal-online, rollout)"));
+                        "random, plan, optimal, optimal-online, rollout, rollout-latency)"));
   for (const std::string name :
        {"greedy", "boustrophedon", "random", "optimal", "optimal-online", "rollout"}) {
     EXPECT_EQ(MakePlanner(name, *world)->Name(), name);

@@ -113,7 +113,11 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
       ReadError("demonstrations = \"rollout\"\nexpert_labels = true\nmargin_costs = \"ties\""), "");
   EXPECT_TRUE(has(ReadError("demonstrations = \"greedy\"\nmargin_costs = \"steps\""),
                   "learner.margin_costs = \"steps\" needs the rollout planner's lookahead: "
-                  "learner.demonstrations must be \"rollout\", not \"greedy\""));
+                  "learner.demonstrations must be \"rollout\" or \"rollout-latency\", not "
+                  "\"greedy\""));
+  EXPECT_EQ(ReadError("demonstrations = \"rollout-latency\"\nexpert_labels = true\n"
+                      "margin_costs = \"steps\""),
+            "");
   EXPECT_NE(ReadError("demonstrations = \"rollout\"\nmargin_costs = \"all\""), "");
   EXPECT_EQ(
       ReadError("demonstrations = \"rollout\"\nexpert_labels = true\nn_step_cut = \"off_label\""),

@@ -27,7 +27,8 @@
 //   demonstrations = "none" greedy | boustrophedon | greedy+boustrophedon | optimal (the exact
 //                           planner with full map knowledge, small grids only) | optimal-online
 //                           (the exact planner on the fleet's map, replanned) | rollout (the
-//                           multi-agent rollout over greedy, any grid): planner episodes
+//                           multi-agent rollout over greedy, any grid) | rollout-latency (the
+//                           same ranked by the cells' latency, for dense layouts): planner episodes
 //                           kept in the replay from the start (DQfD, Hester et al. 2018), with
 //                           demo_episodes per planner, demo_fraction of each batch, the
 //                           large-margin loss (margin 0.8, margin_weight decaying linearly to 0
@@ -44,10 +45,10 @@
 //                           on the learner's own states (Ross et al. 2011), where expert_mix
 //                           labels only the states the planner flies from
 //   margin_costs = "none"   the large-margin loss's l(a_E, a) from the rollout planner's
-//                           lookahead (demonstrations = "rollout"), which simulates every move
-//                           to the episode's end: "none" margin on every other move (DQfD);
-//                           "ties" no margin on a move it foresees finishing as soon as a_E;
-//                           "steps" margin times the steps more it foresees (AggreVaTe's
+//                           lookahead (demonstrations = "rollout" or "rollout-latency"), which
+//                           simulates every move to the episode's end: "none" margin on every other
+//                           move (DQfD); "ties" no margin on a move it foresees finishing as soon
+//                           as a_E; "steps" margin times the steps more it foresees (AggreVaTe's
 //                           cost-sensitive labels, Ross & Bagnell 2014)
 //   intermediate_n_step = 0 SERT-DQN: the n of the intermediate (mixing) target's joint return,
 //                           where it differs from the primary's (0: n_step)
@@ -107,11 +108,12 @@ enum class Demonstrations {
   kGreedyBoustrophedon,
   kOptimal,
   kOptimalOnline,
-  kRollout
+  kRollout,
+  kRolloutLatency
 };
-inline constexpr std::array<std::string_view, 7> kDemonstrationNames = {
+inline constexpr std::array<std::string_view, 8> kDemonstrationNames = {
     "none",    "greedy",         "boustrophedon", "greedy+boustrophedon",
-    "optimal", "optimal-online", "rollout"};
+    "optimal", "optimal-online", "rollout",       "rollout-latency"};
 enum class MarginCosts { kNone, kTies, kSteps };
 inline constexpr std::array<std::string_view, 3> kMarginCostNames = {"none", "ties", "steps"};
 enum class NStepCut { kNone, kOffLabel };

@@ -2,6 +2,7 @@
 #include "sert/planners/greedy_rollout.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <utility>
 
@@ -169,6 +170,8 @@ void GreedyRolloutPolicy::Advance(State& s, const std::vector<int>& next, Cost& 
   }
   ++c.steps;
   c.uncovered_sum += left_;
+  c.discounted_latency += weight_ * left_;
+  weight_ *= kLatencyDiscount;
 }
 
 GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(const State& from,
@@ -179,6 +182,7 @@ GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(const State& from,
   left_ = 0;
   for (size_t k = 0; k < s.covered.size(); ++k) left_ += !s.covered[k] && !blocked_[k] ? 1 : 0;
   Cost c;
+  weight_ = 1;
   std::vector<int>& next = next_;
   const std::vector<int>& none = none_;
   none_.assign(s.pos.size(), kNone);
@@ -186,12 +190,19 @@ GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(const State& from,
   Advance(s, next, c);
   while (c.steps < limit_) {
     BaseStep(s, none, next);
-    if (!any_goal_) return c;
+    if (!any_goal_) return Ranked(c);
     Advance(s, next, c);
   }
   // Out of steps with cells left: ranked after every simulation that finished.
   BaseStep(s, none, next);
   if (any_goal_) c.steps = limit_ + left_;
+  return Ranked(c);
+}
+
+GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Ranked(Cost c) const {
+  if (objective_ == Objective::kLatency) {
+    c.rank = std::llround(4000 * c.discounted_latency) + 1000LL * c.overlaps;
+  }
   return c;
 }
 

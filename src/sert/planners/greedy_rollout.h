@@ -9,6 +9,15 @@
 // move). In the simulation model the joint move chosen never finishes later than the base
 // policy's (each UAV keeps its predecessor's simulation unless it finds a cheaper one).
 //
+// `--planner rollout-latency` ranks the simulations by the cells' discounted latency
+// instead: the sum over the simulated steps t = 0, 1, … of 0.95^t times the cells still
+// uncovered after step t, with an overlap worth a quarter of a cell-step, then the finishing
+// time. On obstacle-dense layouts the model's free-space assumption makes the finishing time
+// a poor guide: walls it cannot see lengthen the paths to the last cells most, while the
+// order in which the near cells are covered holds up; the discount (a horizon of about 20
+// steps) keeps the far future, which the model knows least, from deciding
+// (docs/results/layouts).
+//
 // The simulation model is the UGV's map, as `optimal-online`'s (optimal_online.h): known
 // obstacles blocked, every other cell free, the cells the merged CDM shows covered as
 // covered, and the UAVs where they are. It never reads the ground truth, so its moves are a
@@ -48,7 +57,13 @@ namespace sert::planners {
 
 class GreedyRolloutPolicy : public world::Policy {
  public:
-  std::string Name() const override { return "rollout"; }
+  // What a simulation is ranked by: its finishing time (`rollout`) or the cells' latency
+  // (`rollout-latency`).
+  enum class Objective { kFinish, kLatency };
+  explicit GreedyRolloutPolicy(Objective objective = Objective::kFinish) : objective_(objective) {}
+  std::string Name() const override {
+    return objective_ == Objective::kLatency ? "rollout-latency" : "rollout";
+  }
   void BeginEpisode(const world::Env& env, uint64_t seed) override;
   world::Move Act(const world::Env& env, int uav) override;
 
@@ -58,12 +73,17 @@ class GreedyRolloutPolicy : public world::Policy {
     std::vector<int> pos;          // per UAV: cell index, -1 when not flying
   };
   // How a simulation ended: steps until the last reachable cell was covered, overlaps
-  // (entries into covered cells) and the sum over steps of the cells still uncovered.
+  // (entries into covered cells), the sum over steps of the cells still uncovered and the same
+  // discounted (0.95 per step); `rank` the objective's key before them (0 for kFinish, which
+  // ranks by the steps, the overlaps and the uncovered sum in turn).
   struct Cost {
     int steps = 0;
     int overlaps = 0;
     long long uncovered_sum = 0;
+    double discounted_latency = 0;
+    long long rank = 0;
     friend bool operator<(const Cost& a, const Cost& b) {
+      if (a.rank != b.rank) return a.rank < b.rank;
       if (a.steps != b.steps) return a.steps < b.steps;
       if (a.overlaps != b.overlaps) return a.overlaps < b.overlaps;
       return a.uncovered_sum < b.uncovered_sum;
@@ -86,6 +106,8 @@ class GreedyRolloutPolicy : public world::Policy {
   // Simulates from `s`: the first step with `forced` (-1 entries: base), then the base policy
   // for every UAV until every reachable cell is covered or the step limit.
   Cost Simulate(const State& s, const std::vector<int>& forced);
+  // `c` with its rank under the objective.
+  Cost Ranked(Cost c) const;
 
  private:
   void Decide(const world::Env& env);
@@ -116,6 +138,9 @@ class GreedyRolloutPolicy : public world::Policy {
   std::vector<uint8_t> model_blocked_;
   std::vector<int> forced_, base_, chosen_, trial_;
 
+  static constexpr double kLatencyDiscount = 0.95;
+  Objective objective_ = Objective::kFinish;
+  double weight_ = 1;  // the discount of the simulation's next step
   Rng rng_;
   GreedyPolicy lost_;  // the UAVs out of the UGV's contact
   int decided_step_ = -1;

@@ -13,8 +13,9 @@
 namespace sert::planners {
 
 const std::vector<std::string>& PlannerNames() {
-  static const std::vector<std::string> kNames = {"greedy",  "boustrophedon",  "random", "plan",
-                                                  "optimal", "optimal-online", "rollout"};
+  static const std::vector<std::string> kNames = {"greedy",  "boustrophedon",  "random",
+                                                  "plan",    "optimal",        "optimal-online",
+                                                  "rollout", "rollout-latency"};
   return kNames;
 }
 
@@ -38,6 +39,9 @@ std::unique_ptr<world::Policy> MakePlanner(std::string_view name, const world::W
   if (name == "optimal") return std::make_unique<OptimalPolicy>();
   if (name == "optimal-online") return std::make_unique<OnlineOptimalPolicy>();
   if (name == "rollout") return std::make_unique<GreedyRolloutPolicy>();
+  if (name == "rollout-latency") {
+    return std::make_unique<GreedyRolloutPolicy>(GreedyRolloutPolicy::Objective::kLatency);
+  }
   std::string known;
   for (const auto& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
   ThrowInput("unknown planner '{}' (known planners: {})", name, known);

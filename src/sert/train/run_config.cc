@@ -23,10 +23,10 @@ void RunConfig::Validate(const std::string& source) const {
   // expert_mix and expert_labels ask one planner, at every step, for its move.
   auto needs_one_planner = [&](const std::string& key, const char* what_for) {
     if (agents::DemonstrationPlanners(lc.demonstrations).size() == 1) return;
-    fail(
-        fmt::format("{} needs one demonstrating planner {}: learner.demonstrations must be greedy, "
-                    "boustrophedon, optimal, optimal-online or rollout, not \"{}\"",
-                    key, what_for, l.demonstrations));
+    fail(fmt::format(
+        "{} needs one demonstrating planner {}: learner.demonstrations must be greedy, "
+        "boustrophedon, optimal, optimal-online, rollout or rollout-latency, not \"{}\"",
+        key, what_for, l.demonstrations));
   };
   if (l.expert_mix > 0) {
     needs_one_planner(fmt::format("learner.expert_mix = {}", l.expert_mix),
@@ -40,10 +40,12 @@ void RunConfig::Validate(const std::string& source) const {
         "learner.expert_labels = true needs the large-margin loss that learns from the labels: "
         "learner.margin_weight must be positive (it is 0)");
   }
-  if (lc.UsesMarginCosts() && lc.demonstrations != agents::Demonstrations::kRollout) {
+  if (lc.UsesMarginCosts() && lc.demonstrations != agents::Demonstrations::kRollout &&
+      lc.demonstrations != agents::Demonstrations::kRolloutLatency) {
     fail(
         fmt::format("learner.margin_costs = \"{}\" needs the rollout planner's lookahead: "
-                    "learner.demonstrations must be \"rollout\", not \"{}\"",
+                    "learner.demonstrations must be \"rollout\" or \"rollout-latency\", "
+                    "not \"{}\"",
                     l.margin_costs, l.demonstrations));
   }
   if (l.intermediate_n_step > 0 && lc.algo != agents::Algo::kSert) {
