@@ -55,7 +55,8 @@ void List() {
     for (const auto& a : spec.algorithms) algos += (algos.empty() ? "" : ", ") + a;
     std::string conds;
     for (const auto& c : spec.conditions) conds += (conds.empty() ? "" : ", ") + c.key;
-    fmt::print("{:<9} §{:<6} {}\n", spec.name, spec.paper_section, spec.title);
+    const std::string section = spec.paper_section.empty() ? "-" : "§" + spec.paper_section;
+    fmt::print("{:<9} {:<7} {}\n", spec.name, section, spec.title);
     fmt::print("          conditions  {}\n", conds);
     fmt::print("          algorithms  {}\n", algos);
     fmt::print("          full        {}\n", SizeText(spec, spec.full));

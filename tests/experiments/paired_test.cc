@@ -157,5 +157,42 @@ TEST(Paired, TheLoopGuardAgainstThePlainExecutionOnEveryCondition) {
   EXPECT_FALSE(PairedSummary(spec, results).contains("guard_vs_plain"));
 }
 
+TEST(Paired, InASpecOfPlannersOnlyTheFirstAgainstTheOthers) {
+  // No learned algorithm to compare: the first planner is, with each other one, and no planner
+  // with itself; the report names the section by what is compared.
+  ExperimentSpec spec = testing::TinySpec();
+  spec.conditions.resize(1);
+  spec.conditions[0].key = "c";
+  spec.conditions[0].label = "rooms";
+  spec.algorithms = {"rollout-latency", "rollout", "greedy"};
+  auto run = [](const std::string& algo, std::vector<json> episodes) {
+    json r = {{"condition", "c"}, {"algo", algo}, {"seed", 0}, {"status", "done"}};
+    r["episodes"] = std::move(episodes);
+    return r;
+  };
+  const std::vector<json> results = {
+      run("rollout-latency", {Episode(0, 100, 2, true), Episode(1, 120, 3, true)}),
+      run("rollout", {Episode(0, 130, 4, true), Episode(1, 120, 3, true)}),
+      run("greedy", {Episode(0, 90, 1, true), Episode(1, 150, 6, true)}),
+  };
+  const json p = PairedSummary(spec, results);
+  ASSERT_EQ(p["learned_vs_planners"].size(), 2u);
+  const json& vs_rollout = p["learned_vs_planners"][0];
+  EXPECT_EQ(vs_rollout["a"], "rollout-latency");
+  EXPECT_EQ(vs_rollout["b"], "rollout");
+  EXPECT_DOUBLE_EQ(vs_rollout["metrics"]["coverage_time_s"]["mean"].get<double>(), -15.0);
+  const json& vs_greedy = p["learned_vs_planners"][1];
+  EXPECT_EQ(vs_greedy["b"], "greedy");
+  EXPECT_DOUBLE_EQ(vs_greedy["metrics"]["coverage_time_s"]["mean"].get<double>(), -10.0);
+  EXPECT_EQ(vs_greedy["metrics"]["coverage_time_s"]["wins"], 1);
+  EXPECT_EQ(vs_greedy["metrics"]["coverage_time_s"]["losses"], 1);
+  const std::string md = PairedMarkdown(p);
+  EXPECT_THAT(md, HasSubstr("The first planner − the others"));
+  EXPECT_THAT(md, HasSubstr("rooms / rollout-latency − greedy | coverage_time_s"));
+  // With a learned algorithm in the spec, only it is compared with the planners.
+  spec.algorithms = {"sert-dqn", "rollout-latency", "greedy"};
+  EXPECT_FALSE(PairedSummary(spec, results).contains("learned_vs_planners"));
+}
+
 }  // namespace
 }  // namespace sert::experiments

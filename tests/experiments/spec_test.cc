@@ -27,7 +27,7 @@ TEST(PaperSpecs, CoverEveryFigureAndTableOfTheIssue) {
   for (const auto& s : PaperSpecs()) names.insert(s.name);
   EXPECT_EQ(names, (std::set<std::string>{"fig3", "fig4", "fig5-6", "fig7", "fig8", "fig9-10",
                                           "fig11-12", "fig13", "fig14", "fig15-17", "fig18",
-                                          "table2", "comm-loss", "comm-loss-large"}));
+                                          "table2", "comm-loss", "comm-loss-large", "layouts"}));
 }
 
 TEST(PaperSpecs, EveryConditionBuildsAValidConfigAtBothSizes) {

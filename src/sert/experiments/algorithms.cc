@@ -21,7 +21,9 @@ const std::vector<std::string>& AlgorithmNames() {
                                                   "qmix",
                                                   "vdn",
                                                   "greedy",
-                                                  "rollout"};
+                                                  "rollout",
+                                                  "rollout-latency",
+                                                  "boustrophedon"};
   return kNames;
 }
 
@@ -51,7 +53,8 @@ AlgoMode ModeOf(const std::string& name) {
     m.loop_guard = name == "sert-dqn+guard";
     return m;
   }
-  if (name == "greedy" || name == "rollout") {
+  if (name == "greedy" || name == "rollout" || name == "rollout-latency" ||
+      name == "boustrophedon") {
     m.kind = EvalKind::kPlanner;
     m.planner = name;
     return m;

@@ -224,13 +224,18 @@ json PairedSummary(const ExperimentSpec& spec, const std::vector<json>& results)
       faults_vs_nofault.push_back(std::move(c));
     }
   }
-  // Each learned algorithm against each planner of the spec, on the same episodes.
+  // Each learned algorithm against each planner of the spec, on the same episodes; in a spec
+  // of planners only, its first planner against the others.
   json vs_planners = json::array();
+  const bool planners_only =
+      std::all_of(spec.algorithms.begin(), spec.algorithms.end(),
+                  [](const std::string& a) { return ModeOf(a).kind == EvalKind::kPlanner; });
   for (const Condition& cond : spec.conditions) {
     for (const std::string& algo : spec.algorithms) {
-      if (ModeOf(algo).kind == EvalKind::kPlanner) continue;
+      const bool first = planners_only && algo == spec.algorithms.front();
+      if (ModeOf(algo).kind == EvalKind::kPlanner && !first) continue;
       for (const std::string& planner : spec.algorithms) {
-        if (ModeOf(planner).kind != EvalKind::kPlanner) continue;
+        if (ModeOf(planner).kind != EvalKind::kPlanner || planner == algo) continue;
         Pairs pairs;
         for (const json& r : results) {
           if (r["condition"] != cond.key || r["algo"] != algo || !Done(r)) continue;
@@ -306,10 +311,13 @@ std::string PairedMarkdown(const json& paired) {
     AppendMd(md, "\n");
   }
   if (!lp.empty()) {
-    AppendMd(md, "### Learned − planners (same episodes)\n\n");
+    const bool of_planners = ModeOf(lp.front()["a"].get<std::string>()).kind == EvalKind::kPlanner;
+    AppendMd(md, "### {} (same episodes)\n\n",
+             of_planners ? "The first planner − the others" : "Learned − planners");
     AppendMd(md,
              "| condition / algorithms | metric | pairs | per episode | over seeds | "
-             "wins / ties / losses of the learned |\n");
+             "wins / ties / losses of the {} |\n",
+             of_planners ? "first" : "learned");
     AppendMd(md, "|---|---|---|---|---|---|\n");
     for (const json& c : lp) {
       MetricRows(md,

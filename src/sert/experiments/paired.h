@@ -5,7 +5,8 @@
 //   plus_vs_stale      SERT-DQN+ − SERT-DQN under the condition's faults, per episode;
 //   faults_vs_nofault  each algorithm with the faults − the same networks (or planner) on
 //                      the same episodes without them (run_one.h's episodes_nofault);
-//   learned_vs_planners  each learned algorithm − each planner of the spec, per episode.
+//   learned_vs_planners  each learned algorithm − each planner of the spec, per episode (in a
+//                      spec of planners only: its first planner − each other one).
 // Each comparison gives, per metric, the mean difference over the episode pairs (pooled over
 // seeds) with the half-width of its 95 % Student-t interval (stats.h), the same over the
 // per-seed mean differences, and wins / ties / losses of the first against the second

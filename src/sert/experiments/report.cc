@@ -56,7 +56,11 @@ std::string ReportMarkdown(const ExperimentSpec& spec, const json& summary,
                            const ReportContext& ctx) {
   std::string md;
   AppendMd(md, "# {}: {}\n\n", spec.name, spec.title);
-  AppendMd(md, "Paper §{}. {}\n\n", spec.paper_section, spec.description);
+  if (spec.paper_section.empty()) {
+    AppendMd(md, "Not in the paper. {}\n\n", spec.description);
+  } else {
+    AppendMd(md, "Paper §{}. {}\n\n", spec.paper_section, spec.description);
+  }
 
   // ---- what was run ----
   AppendMd(md, "## What was run\n\n");

@@ -41,5 +41,7 @@ Plot MetricPlot(const std::string& file, const std::string& panel, const std::st
 
 // The experiments of §5.7 (fault_specs.cc), in the order PaperSpecs lists them.
 std::vector<ExperimentSpec> FaultSpecs();
+// The planners on generated layouts (layout_specs.cc), after them.
+std::vector<ExperimentSpec> LayoutSpecs();
 
 }  // namespace sert::experiments::spec_parts

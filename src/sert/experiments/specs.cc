@@ -284,6 +284,7 @@ std::vector<ExperimentSpec> BuildSpecs() {
     specs.push_back(s);
   }
   for (ExperimentSpec& s : spec_parts::FaultSpecs()) specs.push_back(std::move(s));
+  for (ExperimentSpec& s : spec_parts::LayoutSpecs()) specs.push_back(std::move(s));
   return specs;
 }
 
