@@ -5,10 +5,12 @@
 // trained run of an experiment renders as a path picture.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -97,8 +99,11 @@ TEST_P(QuickExperiment, WritesEveryFileWithFiniteNumbers) {
   // Every row of the measured table names its learner.
   EXPECT_THAT(report, HasSubstr("| condition | algorithm | learner |"));
   EXPECT_THAT(report, HasSubstr("| greedy | – (planner) |"));
-  EXPECT_THAT(report, HasSubstr(fmt::format("| sert-dqn | {} |",
-                                            preset.empty() ? "dqfd-rollout" : "paper")));
+  if (std::find(spec.algorithms.begin(), spec.algorithms.end(), "sert-dqn") !=
+      spec.algorithms.end()) {
+    EXPECT_THAT(report, HasSubstr(fmt::format("| sert-dqn | {} |",
+                                              preset.empty() ? "dqfd-rollout" : "paper")));
+  }
   EXPECT_THAT(report, HasSubstr("## Agreement with the paper"));
   for (const auto& m : UnavailableAlgorithms(spec)) {
     EXPECT_THAT(report, HasSubstr("**Missing: " + m.name + "**"));
