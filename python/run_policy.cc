@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "sert/agents/primary_networks.h"
 #include "sert/core/error.h"
 #include "sert/nn/param_io.h"
 #include "sert/train/checkpoint_check.h"
@@ -61,7 +62,7 @@ RunPolicy::RunPolicy(const std::string& run_dir, int fleet) {
     nets_.push_back(std::move(net));
     input_size_ = in;
   }
-  obs_size_ = input_size_ - (shared_ ? world::kMaxUavs : 0);
+  obs_size_ = input_size_ - (shared_ ? agents::kSharedNetworkSlots : 0);
   x_.resize(input_size_, 1);
 }
 

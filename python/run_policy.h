@@ -2,7 +2,7 @@
 // RUN_DIR/config.toml and model.safetensors (checksums and finiteness checked as `sert eval`
 // checks them, train/checkpoint_check.h), rebuilds each primary Q-network (agents/
 // primary_networks.h: a shared network's input is the observation followed by the UAV's
-// one-hot over kMaxUavs slots) with the nn/ layers the learner runs, and evaluates them on
+// one-hot over agents::kSharedNetworkSlots slots) with the nn/ layers the learner runs, and evaluates them on
 // observation vectors. So Act on the observation `sert eval` encodes, with its action mask,
 // returns its move bit for bit (fault/fault_tolerant_policy.h, stale execution: argmax over
 // the mask, the first best on ties).

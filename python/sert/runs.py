@@ -69,7 +69,7 @@ class Run:
     """A trained run directory of ``sert train``: config, networks and greedy policy."""
 
     def __init__(self, path, fleet=None):
-        fleet = 0 if fleet is None else checks.integer("fleet", fleet, 1, 8)
+        fleet = 0 if fleet is None else checks.integer("fleet", fleet, 1, 64)
         self._core = _sert.RunPolicy(checks.path("path", path), fleet)
         self.path = self._core.run_dir
         self.algo = self._core.algo

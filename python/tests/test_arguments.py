@@ -50,7 +50,7 @@ class ArgumentTypesTest(unittest.TestCase):
                              r"^preset = \['paper-small'\]: expected a string$")
         one_line_value_error(self, lambda: sert.load_run(7), r"^path = 7: expected a path")
         one_line_value_error(self, lambda: sert.load_run(PAPER_SMALL_RUN, fleet="2"),
-                             r"^fleet = '2': expected an integer in 1\.\.8$")
+                             r"^fleet = '2': expected an integer in 1\.\.64$")
 
     def test_observation_sizes_have_the_learners_ranges(self):
         # 10^6 once reached std::vector's max_size() message.

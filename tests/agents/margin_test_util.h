@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "agents_test_util.h"
+#include "sert/agents/primary_networks.h"
 
 namespace sert::agents::testing {
 
@@ -22,8 +23,8 @@ struct SharedNet {
     nn::CopyParams(file, target ? "shared.target." : "shared.", path, *store);
   }
   std::array<float, 4> Q(std::vector<float> obs, int uav) {
-    obs.resize(obs.size() + world::kMaxUavs, 0.0f);
-    obs[obs.size() - world::kMaxUavs + static_cast<size_t>(uav)] = 1.0f;
+    obs.resize(obs.size() + kSharedNetworkSlots, 0.0f);
+    obs[obs.size() - kSharedNetworkSlots + static_cast<size_t>(uav)] = 1.0f;
     const nn::ConstMatrixMap in(obs.data(), static_cast<Eigen::Index>(obs.size()), 1);
     const auto out = mlp.Forward(in);
     return {out(0, 0), out(1, 0), out(2, 0), out(3, 0)};
@@ -33,7 +34,7 @@ struct SharedNet {
 };
 
 inline std::vector<int> SharedSizes(const LearnerConfig& cfg, int rows, int cols) {
-  std::vector<int> sizes = {world::LocalObsSize(rows, cols, cfg.Frame()) + world::kMaxUavs};
+  std::vector<int> sizes = {world::LocalObsSize(rows, cols, cfg.Frame()) + kSharedNetworkSlots};
   sizes.insert(sizes.end(), cfg.hidden.begin(), cfg.hidden.end());
   sizes.push_back(4);
   return sizes;

@@ -152,8 +152,8 @@ TEST_F(SertCli, BadInputIsOneLineAndExitCode2) {
   ExpectInputError(base + "--preset paper-huge", "unknown preset 'paper-huge'");
   ExpectInputError(base + "--preset paper-small --set fleet.wings=2",
                    "unknown key 'wings' in table [fleet]");
-  ExpectInputError(base + "--preset paper-small --set fleet.uavs=12",
-                   "fleet.uavs = 12 is out of range [1, 8]");
+  ExpectInputError(base + "--preset paper-small --set fleet.uavs=65",
+                   "fleet.uavs = 65 is out of range [1, 64]");
   ExpectInputError(base + "--preset paper-small --set fleet.uavs", "expected key=value");
   ExpectInputError(base + "--preset paper-small --set fleet.uavs=two", "fleet.uavs");
   ExpectInputError(base, "--scenario FILE");

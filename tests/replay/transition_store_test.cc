@@ -366,10 +366,10 @@ TEST(TransitionStoreTest, RejectsGridsAndFleetsItCannotHold) {
     EXPECT_NE(std::string(e.what()).find("10x300"), std::string::npos) << e.what();
   }
   try {
-    TransitionStore store(10, 10, 9, 1000, world::ObsKind::kLocal);
+    TransitionStore store(10, 10, world::kMaxUavs + 1, 1000, world::ObsKind::kLocal);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("9 UAVs"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("65 UAVs"), std::string::npos) << e.what();
   }
   EXPECT_THROW(TransitionStore(10, 10, 4, 7, world::ObsKind::kLocal), InputError);
   EXPECT_NO_THROW(TransitionStore(255, 255, 8, 16, world::ObsKind::kLocal));

@@ -119,12 +119,12 @@ TEST(GridMap, StartsInTheMapFixTheFleet) {
   EXPECT_EQ(env.pos(1), P(2, 0));
   EXPECT_EQ(env.pos(2), P(3, 0));
 
-  cfg.map.file = WriteTemp("nine", "UUUUUUUUU\n");
+  cfg.map.file = WriteTemp("many", std::string(65, 'U') + "\n");
   try {
     World::Make(cfg);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("marks 9 start cells"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("marks 65 start cells"), std::string::npos) << e.what();
   }
 }
 

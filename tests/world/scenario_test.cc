@@ -106,8 +106,8 @@ TEST(ScenarioConfig, UnknownKeyNamesKeyAndTable) {
 }
 
 TEST(ScenarioConfig, OutOfRangeNamesValueAndRange) {
-  ExpectContains(ReadError("[fleet]\nuavs = 9\n"),
-                 {"s.toml:2:8:", "fleet.uavs = 9 is out of range [1, 8]"});
+  ExpectContains(ReadError("[fleet]\nuavs = 65\n"),
+                 {"s.toml:2:8:", "fleet.uavs = 65 is out of range [1, 64]"});
   ExpectContains(ReadError("[area]\ncell_m = 0\n"), {"area.cell_m = 0 is out of range [0.001,"});
   ExpectContains(ReadError("[map]\nobstacles = -1\n"), {"map.obstacles = -1 is out of range [0,"});
   ExpectContains(ReadError("[faults]\nrandom_failure_rate = 1.5\n"),
@@ -117,7 +117,7 @@ TEST(ScenarioConfig, OutOfRangeNamesValueAndRange) {
   ExpectContains(ReadError("[area]\nwidth_m = nan\n"),
                  {"area.width_m = nan is not a finite number"});
   ExpectContains(ReadError("[fleet]\nuavs = 99999999999\n"),
-                 {"fleet.uavs = 99999999999 is out of range [1, 8]"});
+                 {"fleet.uavs = 99999999999 is out of range [1, 64]"});
 }
 
 TEST(ScenarioConfig, WrongTypeNamesTheExpectation) {
@@ -202,12 +202,12 @@ TEST(ScenarioConfig, OverrideErrors) {
   }
   // A value out of range from an override names key, value and range.
   toml::table u;
-  config::ApplyOverride(u, "fleet.uavs=12");
+  config::ApplyOverride(u, "fleet.uavs=65");
   try {
     config::Read<ScenarioConfig>(u, "--set");
     FAIL();
   } catch (const InputError& e) {
-    ExpectContains(e.what(), {"fleet.uavs = 12 is out of range [1, 8]"});
+    ExpectContains(e.what(), {"fleet.uavs = 65 is out of range [1, 64]"});
   }
 }
 

@@ -72,7 +72,7 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
   if (!same_fleet && !shared) {
     ThrowInput(
         "{}: trained with {} per-UAV networks, so it flies only {} UAVs (this scenario: {}; "
-        "one network shared by the UAVs flies any fleet)",
+        "one network shared by the UAVs flies any fleet up to 8)",
         path, uavs, uavs, shape.uavs);
   }
   return same_grid && same_fleet;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "sert/core/error.h"
 #include "sert/core/rng.h"
 #include "sert/nn/loss.h"
 
@@ -17,7 +18,14 @@ PrimaryNetworks::PrimaryNetworks(const LearnerConfig& cfg, int uavs, int obs_siz
       safe_moves_(cfg.safe_moves),
       uavs_(uavs),
       obs_size_(obs_size),
-      input_size_(obs_size + (cfg.shared_network ? world::kMaxUavs : 0)) {
+      input_size_(obs_size + (cfg.shared_network ? kSharedNetworkSlots : 0)) {
+  if (shared_ && uavs > kSharedNetworkSlots) {
+    ThrowInput(
+        "a shared network (learner.shared_network = true) has {} UAV one-hot slots, so it flies "
+        "at most {} UAVs, not fleet.uavs = {}; larger fleets need one network per UAV "
+        "(learner.shared_network = false)",
+        kSharedNetworkSlots, kSharedNetworkSlots, uavs);
+  }
   std::vector<int> sizes = {input_size_};
   sizes.insert(sizes.end(), cfg.hidden.begin(), cfg.hidden.end());
   sizes.push_back(kActions);

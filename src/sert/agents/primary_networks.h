@@ -2,9 +2,9 @@
 // a target network and Adam, one per UAV — or, with learner.shared_network, one network for
 // every UAV (PyMARL's default; Terry et al., "Revisiting parameter sharing in multi-agent
 // deep RL"), trained on every UAV's transitions. A shared network's input is the observation
-// followed by the UAV's index one-hot over kMaxUavs slots, so the same network serves any
-// fleet size. The encoders write a network's input columns from the replay store or from a
-// view the caller built; the bootstrap values serve every target of the family.
+// followed by the UAV's index one-hot over kSharedNetworkSlots slots, so the same network
+// serves any fleet up to that size. The encoders write a network's input columns from the replay
+// store or from a view the caller built; the bootstrap values serve every target of the family.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +19,10 @@
 #include "sert/world/observation.h"
 
 namespace sert::agents {
+
+// The slots of a shared network's UAV one-hot: the largest fleet one shared network flies (its
+// input size, fixed in every saved model).
+inline constexpr int kSharedNetworkSlots = 8;
 
 class PrimaryNetworks {
  public:

@@ -84,20 +84,40 @@ void BoustrophedonPolicy::BeginEpisode(const Env& env, uint64_t seed) {
   std::vector<int> best = perm;
   int64_t best_sum = std::numeric_limits<int64_t>::max();
   int best_max = std::numeric_limits<int>::max();
-  do {
-    int64_t sum = 0;
-    int worst = 0;
-    for (int i = 0; i < n; ++i) {
-      const int c = cost_of(i, perm[static_cast<size_t>(i)]);
-      sum += c;
-      worst = std::max(worst, c);
+  if (n > kExhaustiveAssignment) {
+    // Too many for every permutation: the cheapest pair of a free UAV and a free strip, in turn.
+    std::vector<uint8_t> uav_done(static_cast<size_t>(n), 0), strip_done(static_cast<size_t>(n), 0);
+    for (int round = 0; round < n; ++round) {
+      int bi = -1, bk = -1, bc = std::numeric_limits<int>::max();
+      for (int i = 0; i < n; ++i) {
+        if (uav_done[static_cast<size_t>(i)]) continue;
+        for (int k = 0; k < n; ++k) {
+          if (strip_done[static_cast<size_t>(k)] || cost_of(i, k) >= bc) continue;
+          bi = i;
+          bk = k;
+          bc = cost_of(i, k);
+        }
+      }
+      best[static_cast<size_t>(bi)] = bk;
+      uav_done[static_cast<size_t>(bi)] = 1;
+      strip_done[static_cast<size_t>(bk)] = 1;
     }
-    if (sum < best_sum || (sum == best_sum && worst < best_max)) {
-      best_sum = sum;
-      best_max = worst;
-      best = perm;
-    }
-  } while (std::next_permutation(perm.begin(), perm.end()));
+  } else {
+    do {
+      int64_t sum = 0;
+      int worst = 0;
+      for (int i = 0; i < n; ++i) {
+        const int c = cost_of(i, perm[static_cast<size_t>(i)]);
+        sum += c;
+        worst = std::max(worst, c);
+      }
+      if (sum < best_sum || (sum == best_sum && worst < best_max)) {
+        best_sum = sum;
+        best_max = worst;
+        best = perm;
+      }
+    } while (std::next_permutation(perm.begin(), perm.end()));
+  }
 
   routes_.assign(static_cast<size_t>(n), {});
   followers_.assign(static_cast<size_t>(n), Follower{});

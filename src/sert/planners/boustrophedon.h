@@ -1,7 +1,8 @@
 // Boustrophedon (lawn-mower) planner, the offline reference. With full knowledge of the true map it
 // splits the free cells reachable from the starts into N strips of near-equal free area, each swept
 // in snake order, and assigns strips to UAVs so that the total BFS travel from the starts to the
-// strips' first cells is least (every assignment and sweep direction is tried; N <= 8).
+// strips' first cells is least (every assignment and sweep direction is tried up to 8 UAVs;
+// beyond, the cheapest pair of a UAV and a strip is assigned first, in turn).
 //
 // Strips are consecutive runs of the snake order over the grid's rows (over its columns when
 // the grid is taller than wide, so sweeps run along the longer side). A UAV flies the BFS
@@ -26,6 +27,9 @@ namespace sert::planners {
 // order, sizes differing by at most one. Exposed for tests.
 std::vector<std::vector<Pos>> SnakeStrips(const world::GridMap& truth, std::span<const Pos> starts,
                                           int strips);
+
+// The largest fleet whose strip assignment tries every permutation.
+inline constexpr int kExhaustiveAssignment = 8;
 
 class BoustrophedonPolicy : public world::Policy {
  public:

@@ -5,6 +5,7 @@
 #include <bit>
 
 #include "sert/core/error.h"
+#include "sert/planners/exact_search.h"
 #include "sert/planners/grid_search.h"
 
 namespace sert::planners {
@@ -120,8 +121,9 @@ bool ExactModel::Feasible(const uint8_t* pos, int n, uint64_t uncovered, int was
   const int far = (r + 1) / 2;  // new cells of the other colour than the UAV's cell
   const int near = r / 2;       // of its own colour
   // Over subsets T of UAVs: the union of their balls and their capacity per colour.
-  std::array<uint64_t, 1 << world::kMaxUavs> reach;
-  std::array<std::array<int, 2>, 1 << world::kMaxUavs> cap;
+  SERT_CHECK(n <= kMaxExactUavs);
+  std::array<uint64_t, 1 << kMaxExactUavs> reach;
+  std::array<std::array<int, 2>, 1 << kMaxExactUavs> cap;
   reach[0] = 0;
   cap[0] = {0, 0};
   const int subsets = 1 << n;

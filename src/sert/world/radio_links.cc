@@ -28,7 +28,7 @@ void RadioLinks::Update(const World& world, int step, const std::vector<uint8_t>
     connected_[u] = link;
   }
   // Groups that exchange data this step: the UGV with every connected UAV (group 0), and
-  // UAVs within peer range of each other, transitively (a union-find over N <= 8 nodes).
+  // UAVs within peer range of each other, transitively (a union-find over the N UAVs and the UGV).
   int parent[kMaxUavs + 1];
   const int ugv = n;
   for (int k = 0; k <= n; ++k) parent[k] = k;

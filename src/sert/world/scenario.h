@@ -78,7 +78,7 @@ struct FleetConfig {
 
   template <class V>
   void Visit(V& v) {
-    v.Field("uavs", uavs, "number of UAVs", Range{1, 8});
+    v.Field("uavs", uavs, "number of UAVs", Range{1, 64});
     v.Field("starts", starts, "start cells [row, col] per UAV; empty: random", Range{0, 4095});
     v.Field("speed_mps", speed_mps, "flight speed in m/s", Range{1e-3, 1e5});
     v.Field("endurance_s", endurance_s, "flight endurance in seconds", Range{1e-3, 1e9});

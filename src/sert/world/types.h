@@ -27,8 +27,10 @@ struct Pos {
 
 inline constexpr Pos kNoPos{};
 
-// The largest fleet (keeps replay snapshots compact and views allocation-free).
-inline constexpr int kMaxUavs = 8;
+// The largest fleet (sizes the views' fixed arrays, so that they allocate nothing). A shared
+// network's UAV one-hot has fewer slots (agents/primary_networks.h), the exact search fewer
+// UAVs (planners/exact_search.h).
+inline constexpr int kMaxUavs = 64;
 
 inline Pos Apply(Pos p, Move m) {
   switch (m) {

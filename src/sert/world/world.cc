@@ -107,9 +107,9 @@ std::shared_ptr<const World> World::Make(const ScenarioConfig& cfg, const std::s
     // Start cells in the map fix the fleet size and the starts (DESIGN.md §2).
     w->starts_ = map.starts();
     w->num_uavs_ = static_cast<int>(w->starts_.size());
-    if (w->num_uavs_ > 8)
-      ThrowInput("map '{}' marks {} start cells; at most 8 UAVs are supported", cfg.map.file,
-                 w->num_uavs_);
+    if (w->num_uavs_ > kMaxUavs)
+      ThrowInput("map '{}' marks {} start cells; at most {} UAVs are supported", cfg.map.file,
+                 w->num_uavs_, kMaxUavs);
   } else if (!cfg.fleet.starts.empty()) {
     if (static_cast<int>(cfg.fleet.starts.size()) != cfg.fleet.uavs) {
       ThrowInput("config error: fleet.starts has {} cells but fleet.uavs = {}",
