@@ -1,6 +1,8 @@
 // Speed of the coverage world: UAV-steps per second with random legal moves on paper-small (5 x 5,
 // 2 UAVs) and paper-large (15 x 15, 5 UAVs), with and without encoding every UAV's local
-// observation every step, and the local encoder alone.
+// observation every step, and the local encoder alone; the same on AR0205SR (220 x 220 cells,
+// a building of the MovingAI benchmarks) with 32 UAVs, where the window observation's
+// whole-grid searches make its cost grow with the grid.
 // Goals on the 2-core dev machine, one thread: >= 1,000,000 UAV-steps/s without encoding on
 // 15 x 15 / 5 UAVs, and a 5 x 5 local observation encoded in <= 1 us.
 // The random numbers are drawn before timing; an episode that ends is Reset (a new seed)
@@ -9,6 +11,7 @@
 
 #include <bit>
 #include <memory>
+#include <string_view>
 #include <vector>
 
 #include "sert/core/rng.h"
@@ -23,7 +26,16 @@ namespace {
 using sert::world::Env;
 using sert::world::Move;
 
+// A preset, or "ar0205sr-32": AR0205SR with 32 UAVs at random starts.
 std::shared_ptr<const sert::world::World> PresetWorld(const char* name) {
+  if (std::string_view(name) == "ar0205sr-32") {
+    sert::world::ScenarioConfig cfg = sert::world::PresetScenario("paper-large");
+    cfg.map.file = SERT_MAPS_DIR "/AR0205SR.map";
+    cfg.map.obstacles = 0;
+    cfg.fleet.uavs = 32;
+    cfg.fleet.endurance_s = 40000;
+    return sert::world::World::Make(cfg);
+  }
   return sert::world::World::Make(sert::world::PresetScenario(name));
 }
 
@@ -148,6 +160,8 @@ BENCHMARK_CAPTURE(BM_EncodeLocal, 5x5, "paper-small");
 BENCHMARK_CAPTURE(BM_EncodeLocal, 15x15, "paper-large");
 BENCHMARK_CAPTURE(BM_EncodeLocalWindow, 5x5, "paper-small");
 BENCHMARK_CAPTURE(BM_EncodeLocalWindow, 15x15, "paper-large");
+BENCHMARK_CAPTURE(BM_EnvStep, ar0205sr_220x220_32uav, "ar0205sr-32");
+BENCHMARK_CAPTURE(BM_EncodeLocalWindow, ar0205sr_220x220_32uav, "ar0205sr-32");
 BENCHMARK_CAPTURE(BM_EncodeGlobal, 5x5_2uav, "paper-small");
 BENCHMARK_CAPTURE(BM_EncodeGlobal, 15x15_5uav, "paper-large");
 
