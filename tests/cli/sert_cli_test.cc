@@ -323,6 +323,22 @@ TEST_F(SertCli, TheCommittedModelsEvaluate) {
   }
 }
 
+TEST_F(SertCli, TheGeneralModelFliesGeneratedLayoutsWithTheLoopGuard) {
+  // models/general (docs/results/layouts): trained on mixed layouts of 15 x 15 and 25 x 25, it
+  // finishes every mission with the loop guard on its own config and on a 15 x 15 family.
+  const std::string dir = std::string(SERT_SOURCE_DIR) + "/models/general";
+  ASSERT_EQ(Run(fmt::format("eval --run {} --loop-guard --episodes 4 --seed 3 --out g1", dir)), 0)
+      << err_;
+  EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
+  ASSERT_EQ(Run(fmt::format("eval --run {} --preset paper-large --set map.generator='\"offices\"' "
+                            "--set map.generator_density=0.25 --set map.obstacles=0 --loop-guard "
+                            "--episodes 4 --seed 3 --out g2",
+                            dir)),
+            0)
+      << err_;
+  EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
+}
+
 TEST_F(SertCli, AWindowModelFliesAnotherMapButSertDqnPlusNeedsItsOwnSize) {
   // models/paper-large (15 x 15, 5 UAVs, the window observation) on the 20 x 10 sample map:
   // its shared network flies it; SERT-DQN+ needs the mixer trained for the run's grid and is
