@@ -194,11 +194,13 @@ def plot_coverage_curve(exp, plot, out_dir):
 
 def plot_bar(exp, summary, plot, out_dir):
     metric = plot["metric"]
-    conds = exp["conditions"]
+    conds = [c for c in exp["conditions"] if not plot["panel"] or c["panel"] == plot["panel"]]
     algos = [a for a in exp["algorithms"] + ["lower-bound"]
              if any(c["algo"] == a and metric in c["metrics"] for c in summary["cells"])]
-    fig, ax = plt.subplots(figsize=(max(5, 1.2 * len(algos) * len(conds)), 4))
+    bars = len(algos) * len(conds)
+    fig, ax = plt.subplots(figsize=(max(5, min(1.2 * bars, 4 + 0.3 * bars)), 4))
     width = 0.8 / max(1, len(algos))
+    drawn = 0
     for i, algo in enumerate(algos):
         xs, ms, cis = [], [], []
         for j, cond in enumerate(conds):
@@ -209,13 +211,18 @@ def plot_bar(exp, summary, plot, out_dir):
             xs.append(j + (i - (len(algos) - 1) / 2) * width)
             ms.append(cell["metrics"][metric]["mean"])
             cis.append(cell["metrics"][metric]["ci95"])
-        ax.bar(xs, ms, width, yerr=cis, capsize=3, color=STYLE.get(algo), label=algo)
+        if xs:
+            ax.bar(xs, ms, width, yerr=cis, capsize=3, color=STYLE.get(algo), label=algo)
+            drawn += len(xs)
     ax.set_xticks(range(len(conds)))
     ax.set_xticklabels([c["label"] for c in conds])
     ax.set_ylabel(ylabel(metric))
     ax.set_title(f"{exp['name']}: {plot['title']} (bars: 95 % CI)")
     ax.grid(alpha=0.3, axis="y")
-    ax.legend(fontsize=8)
+    if drawn:
+        ax.legend(fontsize=8)
+    else:  # a panel none of whose conditions ran at this size (a quick run)
+        ax.text(0.5, 0.5, "no runs in this panel", transform=ax.transAxes, ha="center")
     save(fig, out_dir, plot["file"])
 
 

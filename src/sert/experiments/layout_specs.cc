@@ -28,7 +28,7 @@ std::vector<ExperimentSpec> LayoutSpecs() {
         Condition c;
         c.key = fmt::format("{}{}", family, side);
         c.label = fmt::format("{} {} × {}", family, side, side);
-        c.panel = "layout";
+        c.panel = fmt::format("size{}", side);
         c.x = x++;
         c.overrides = {Area(side * 200), AreaH(side * 200)};
         if (std::string_view(family) == "open") {
@@ -41,12 +41,16 @@ std::vector<ExperimentSpec> LayoutSpecs() {
         s.conditions.push_back(c);
       }
     }
-    s.axes = {{"layout", "layout and grid", ""}};
+    for (int side : {15, 25, 40}) {
+      s.axes.push_back(
+          {fmt::format("size{}", side), fmt::format("layout, {} × {}", side, side), ""});
+      s.plots.push_back(Plot{fmt::format("completion_time_{}", side), "bar",
+                             fmt::format("size{}", side), "coverage_time_s",
+                             fmt::format("Task completion time, {} × {} cells", side, side)});
+    }
     // The first planner is compared with each other one, episode by episode.
     s.algorithms = {"rollout-latency", "rollout", "greedy", "boustrophedon"};
     s.metrics = {"coverage_time_s", "overlap_cells", "success", "lb_s"};
-    s.plots = {Plot{"completion_time", "bar", "", "coverage_time_s",
-                    "Task completion time on generated layouts"}};
     s.paper_claim = "(not in the paper)";
     s.full = Full(5, 0);  // nothing to train
     s.full.eval_episodes = 10;
