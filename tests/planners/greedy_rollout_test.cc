@@ -200,6 +200,11 @@ TEST(GreedyRollout, SimulationCostsCountStepsOverlapsAndTheStepLimit) {
   const auto done = p.Simulate(State{{1, 1, 1, 0, 0}, {2}}, {-1});
   EXPECT_EQ(done.steps, 2);
   EXPECT_TRUE(done < cut);
+  // Ranked by the finishing time, a cost is its steps, overlaps and uncovered sum alone: two
+  // simulations equal in those tie (the base policy's move wins), whatever their latency.
+  EXPECT_EQ(done.rank, 0);
+  EXPECT_EQ(done.discounted_latency, 0.0);
+  EXPECT_EQ(straight.discounted_latency, 0.0);
 }
 
 TEST(GreedyRollout, ItsChoiceIsNeverWorseInTheModelThanTheBasePolicy) {

@@ -202,6 +202,8 @@ GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(const State& from,
 GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Ranked(Cost c) const {
   if (objective_ == Objective::kLatency) {
     c.rank = std::llround(4000 * c.discounted_latency) + 1000LL * c.overlaps;
+  } else {
+    c.discounted_latency = 0;  // not the objective: no part of the cost, nor of its ties
   }
   return c;
 }

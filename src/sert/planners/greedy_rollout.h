@@ -73,9 +73,10 @@ class GreedyRolloutPolicy : public world::Policy {
     std::vector<int> pos;          // per UAV: cell index, -1 when not flying
   };
   // How a simulation ended: steps until the last reachable cell was covered, overlaps
-  // (entries into covered cells), the sum over steps of the cells still uncovered and the same
-  // discounted (0.95 per step); `rank` the objective's key before them (0 for kFinish, which
-  // ranks by the steps, the overlaps and the uncovered sum in turn).
+  // (entries into covered cells), the sum over steps of the cells still uncovered and, under
+  // kLatency, the same discounted (0.95 per step; 0 under kFinish); `rank` the objective's key
+  // before them (0 for kFinish, which ranks by the steps, the overlaps and the uncovered sum in
+  // turn). Equal costs tie (the base policy's move wins).
   struct Cost {
     int steps = 0;
     int overlaps = 0;
