@@ -26,7 +26,7 @@ constexpr MapGenerator kDrawn[] = {MapGenerator::kRooms, MapGenerator::kOffices,
                                    MapGenerator::kCaves};
 
 std::string NameOf(MapGenerator g) {
-  return std::string(MapGeneratorNames()[static_cast<size_t>(g)]);
+  return std::string(kMapGeneratorNames[static_cast<size_t>(g)]);
 }
 
 // The free cells of `map` reached from its first free cell, 4-connected.

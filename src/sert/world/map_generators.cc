@@ -258,14 +258,8 @@ void Crop(GridMap& map, const GridMap& source, Rng& rng) {
 
 }  // namespace
 
-const std::vector<std::string_view>& MapGeneratorNames() {
-  static const std::vector<std::string_view> kNames = {"none",   "rooms", "offices", "shelves",
-                                                       "blocks", "caves", "crops",   "mixed"};
-  return kNames;
-}
-
 MapGenerator ParseMapGenerator(const std::string& name) {
-  const auto& names = MapGeneratorNames();
+  const auto& names = kMapGeneratorNames;
   for (size_t k = 0; k < names.size(); ++k) {
     if (names[k] == name) return static_cast<MapGenerator>(k);
   }

@@ -20,7 +20,9 @@
 // (episode_layout.h). Deterministic given the stream.
 #pragma once
 
+#include <array>
 #include <string>
+#include <string_view>
 
 #include "sert/core/rng.h"
 #include "sert/world/grid_map.h"
@@ -29,8 +31,9 @@ namespace sert::world {
 
 enum class MapGenerator { kNone, kRooms, kOffices, kShelves, kBlocks, kCaves, kCrops, kMixed };
 
-// The spellings of map.generator, in enum order ("none", "rooms", …).
-const std::vector<std::string_view>& MapGeneratorNames();
+// The spellings of map.generator, in enum order; the config's choices (scenario.h).
+inline constexpr std::array<std::string_view, 8> kMapGeneratorNames = {
+    "none", "rooms", "offices", "shelves", "blocks", "caves", "crops", "mixed"};
 MapGenerator ParseMapGenerator(const std::string& name);
 
 // One layout of `rows` x `cols` cells of family `kind` (not kNone) at about `density` blocked

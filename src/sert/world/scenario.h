@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "sert/core/config.h"
+#include "sert/world/map_generators.h"
 
 namespace sert::world {
 
@@ -63,7 +64,7 @@ struct MapConfig {
                      "a fresh layout per episode: none, rooms, offices, shelves, blocks, caves, "
                      "crops (a window of map.file), mixed (one of the others but crops, per "
                      "layout)",
-                     {"none", "rooms", "offices", "shelves", "blocks", "caves", "crops", "mixed"});
+                     kMapGeneratorNames);
     v.Optional("generator_density", generator_density, 0.2,
                "the share of blocked cells the layout generator aims at", Range{0, 0.35});
   }
