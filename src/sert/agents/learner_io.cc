@@ -6,6 +6,7 @@
 #include <charconv>
 #include <vector>
 
+#include "sert/agents/primary_networks.h"
 #include "sert/core/error.h"
 #include "sert/nn/param_io.h"
 
@@ -21,43 +22,45 @@ void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file) {
   if (shape.shared) file.metadata.insert_or_assign("shared_network", std::string("1"));
 }
 
-void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
-                        const std::string& path) {
-  auto check = [&](const char* key, const std::string& want) {
-    const std::string got = Meta(file, key, path);
-    if (got != want) {
-      ThrowInput("{}: the file has {} = {}, this learner needs {}", path, key, got, want);
-    }
-  };
-  check("format_version", std::string(nn::kParamFormatVersion));
-  check("learner_algo", shape.algo);
-  check("uavs", std::to_string(shape.uavs));
-  check("rows", std::to_string(shape.rows));
-  check("cols", std::to_string(shape.cols));
+namespace {
+
+// Metadata `key` of `file` must read `want`.
+void CheckMeta(const SafetensorsFile& file, const std::string& path, const char* key,
+               const std::string& want) {
+  const std::string got = Meta(file, key, path);
+  if (got != want) {
+    ThrowInput("{}: the file has {} = {}, this learner needs {}", path, key, got, want);
+  }
+}
+
+// The file's networks are shared (or per-UAV) as the learner's are; returns whether shared.
+bool CheckShared(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path) {
   const auto it = file.metadata.find("shared_network");
   const bool shared = it != file.metadata.end() && it->second == "1";
   if (shared != shape.shared) {
     ThrowInput("{}: the file holds {} primary networks, this learner has {}", path,
                shared ? "one shared" : "per-UAV", shape.shared ? "one shared" : "per-UAV");
   }
+  return shared;
+}
+
+}  // namespace
+
+void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
+                        const std::string& path) {
+  CheckMeta(file, path, "format_version", std::string(nn::kParamFormatVersion));
+  CheckMeta(file, path, "learner_algo", shape.algo);
+  CheckMeta(file, path, "uavs", std::to_string(shape.uavs));
+  CheckMeta(file, path, "rows", std::to_string(shape.rows));
+  CheckMeta(file, path, "cols", std::to_string(shape.cols));
+  CheckShared(shape, file, path);
 }
 
 bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path,
                     bool size_free_grid) {
-  auto check = [&](const char* key, const std::string& want) {
-    const std::string got = Meta(file, key, path);
-    if (got != want) {
-      ThrowInput("{}: the file has {} = {}, this learner needs {}", path, key, got, want);
-    }
-  };
-  check("format_version", std::string(nn::kParamFormatVersion));
-  check("learner_algo", shape.algo);
-  const auto it = file.metadata.find("shared_network");
-  const bool shared = it != file.metadata.end() && it->second == "1";
-  if (shared != shape.shared) {
-    ThrowInput("{}: the file holds {} primary networks, this learner has {}", path,
-               shared ? "one shared" : "per-UAV", shape.shared ? "one shared" : "per-UAV");
-  }
+  CheckMeta(file, path, "format_version", std::string(nn::kParamFormatVersion));
+  CheckMeta(file, path, "learner_algo", shape.algo);
+  const bool shared = CheckShared(shape, file, path);
   const int64_t uavs = MetaInt(file, "uavs", path, 1, 1 << 20);
   const int64_t rows = MetaInt(file, "rows", path, 1, 1 << 20);
   const int64_t cols = MetaInt(file, "cols", path, 1, 1 << 20);
@@ -72,8 +75,8 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
   if (!same_fleet && !shared) {
     ThrowInput(
         "{}: trained with {} per-UAV networks, so it flies only {} UAVs (this scenario: {}; "
-        "one network shared by the UAVs flies any fleet up to 8)",
-        path, uavs, uavs, shape.uavs);
+        "one network shared by the UAVs flies any fleet up to {})",
+        path, uavs, uavs, shape.uavs, kSharedNetworkSlots);
   }
   return same_grid && same_fleet;
 }
