@@ -170,8 +170,10 @@ void GreedyRolloutPolicy::Advance(State& s, const std::vector<int>& next, Cost& 
   }
   ++c.steps;
   c.uncovered_sum += left_;
-  c.discounted_latency += weight_ * left_;
-  weight_ *= kLatencyDiscount;
+  if (objective_ == Objective::kLatency) {
+    c.discounted_latency += weight_ * left_;
+    weight_ *= kLatencyDiscount;
+  }
 }
 
 GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(const State& from,
@@ -200,10 +202,9 @@ GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Simulate(const State& from,
 }
 
 GreedyRolloutPolicy::Cost GreedyRolloutPolicy::Ranked(Cost c) const {
+  // Under kFinish the latency stays 0 (Advance), so it is no part of the cost nor of its ties.
   if (objective_ == Objective::kLatency) {
     c.rank = std::llround(4000 * c.discounted_latency) + 1000LL * c.overlaps;
-  } else {
-    c.discounted_latency = 0;  // not the objective: no part of the cost, nor of its ties
   }
   return c;
 }
