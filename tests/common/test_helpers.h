@@ -8,6 +8,7 @@
 #include <string>
 
 #include "sert/core/error.h"
+#include "sert/world/scenario.h"
 #include "sert/world/types.h"
 
 namespace sert::testutil {
@@ -23,6 +24,28 @@ inline std::string ErrorOf(const std::function<void()>& f) {
     return e.what();
   }
   return "(no InputError)";
+}
+
+// An open square grid of `side` cells of 200 m with `uavs` UAVs, no random obstacles, and an
+// endurance of `endurance_s`.
+inline world::ScenarioConfig SquareGrid(int side, int uavs, double endurance_s) {
+  world::ScenarioConfig cfg;
+  cfg.area.cell_m = 200;
+  cfg.area.width_m = side * 200.0;
+  cfg.area.height_m = side * 200.0;
+  cfg.map.obstacles = 0;
+  cfg.fleet.uavs = uavs;
+  cfg.fleet.endurance_s = endurance_s;
+  return cfg;
+}
+
+// The same with a fresh layout of `generator` per episode at `density` (map_generators.h).
+inline world::ScenarioConfig GeneratedGrid(const std::string& generator, int side, int uavs,
+                                           double density, double endurance_s) {
+  world::ScenarioConfig cfg = SquareGrid(side, uavs, endurance_s);
+  cfg.map.generator = generator;
+  cfg.map.generator_density = density;
+  return cfg;
 }
 
 }  // namespace sert::testutil

@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "experiments_test_util.h"
 
@@ -38,6 +41,13 @@ json Episode(int k, double time, double overlap, bool success) {
           {"mission_time_s", time + 10},
           {"overlap_cells", overlap},
           {"success", success ? 1.0 : 0.0}};
+}
+
+// A finished run of seed 0 at condition "c" with `episodes`.
+json DoneRun(const std::string& algo, std::vector<json> episodes) {
+  json r = {{"condition", "c"}, {"algo", algo}, {"seed", 0}, {"status", "done"}};
+  r["episodes"] = std::move(episodes);
+  return r;
 }
 
 json RunResult(const std::string& algo, int seed, std::vector<json> faults,
@@ -129,14 +139,9 @@ TEST(Paired, TheLoopGuardAgainstThePlainExecutionOnEveryCondition) {
   spec.conditions[0].key = "c";
   spec.conditions[0].label = "quiet";
   spec.algorithms = {"sert-dqn+", "sert-dqn+guard", "greedy"};
-  auto run = [](const std::string& algo, std::vector<json> episodes) {
-    json r = {{"condition", "c"}, {"algo", algo}, {"seed", 0}, {"status", "done"}};
-    r["episodes"] = std::move(episodes);
-    return r;
-  };
   const std::vector<json> results = {
-      run("sert-dqn+", {Episode(0, 110, 2, true), Episode(1, 1800, 9, false)}),
-      run("sert-dqn+guard", {Episode(0, 110, 2, true), Episode(1, 200, 4, true)}),
+      DoneRun("sert-dqn+", {Episode(0, 110, 2, true), Episode(1, 1800, 9, false)}),
+      DoneRun("sert-dqn+guard", {Episode(0, 110, 2, true), Episode(1, 200, 4, true)}),
   };
   const json p = PairedSummary(spec, results);
   EXPECT_TRUE(p["plus_vs_stale"].empty());
@@ -165,15 +170,10 @@ TEST(Paired, InASpecOfPlannersOnlyTheFirstAgainstTheOthers) {
   spec.conditions[0].key = "c";
   spec.conditions[0].label = "rooms";
   spec.algorithms = {"rollout-latency", "rollout", "greedy"};
-  auto run = [](const std::string& algo, std::vector<json> episodes) {
-    json r = {{"condition", "c"}, {"algo", algo}, {"seed", 0}, {"status", "done"}};
-    r["episodes"] = std::move(episodes);
-    return r;
-  };
   const std::vector<json> results = {
-      run("rollout-latency", {Episode(0, 100, 2, true), Episode(1, 120, 3, true)}),
-      run("rollout", {Episode(0, 130, 4, true), Episode(1, 120, 3, true)}),
-      run("greedy", {Episode(0, 90, 1, true), Episode(1, 150, 6, true)}),
+      DoneRun("rollout-latency", {Episode(0, 100, 2, true), Episode(1, 120, 3, true)}),
+      DoneRun("rollout", {Episode(0, 130, 4, true), Episode(1, 120, 3, true)}),
+      DoneRun("greedy", {Episode(0, 90, 1, true), Episode(1, 150, 6, true)}),
   };
   const json p = PairedSummary(spec, results);
   ASSERT_EQ(p["learned_vs_planners"].size(), 2u);

@@ -8,22 +8,14 @@
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 #include "sert/world/world.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
 
 TEST(GeneratedMaps, GreedyAndRolloutCoverEveryFamily) {
   for (const char* generator : {"rooms", "offices", "shelves", "blocks", "caves"}) {
-    world::ScenarioConfig cfg;
-    cfg.area.cell_m = 200;
-    cfg.area.width_m = 20 * 200.0;
-    cfg.area.height_m = 20 * 200.0;
-    cfg.map.obstacles = 0;
-    cfg.map.generator = generator;
-    cfg.map.generator_density = 0.3;
-    cfg.fleet.uavs = 4;
-    cfg.fleet.endurance_s = 20000;
-    auto world = world::World::Make(cfg);
+    auto world = world::World::Make(testutil::GeneratedGrid(generator, 20, 4, 0.3, 20000));
     world::Env env(world);
     GreedyPolicy greedy;
     GreedyRolloutPolicy rollout;

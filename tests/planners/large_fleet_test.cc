@@ -10,18 +10,15 @@
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 #include "sert/world/world.h"
+#include "common/test_helpers.h"
 
 namespace sert::planners {
 namespace {
 
+// An open grid of `side` x `side` cells with 3 random obstacles.
 world::ScenarioConfig Open(int side, int uavs) {
-  world::ScenarioConfig cfg;
-  cfg.area.cell_m = 200;
-  cfg.area.width_m = side * 200.0;
-  cfg.area.height_m = side * 200.0;
+  world::ScenarioConfig cfg = testutil::SquareGrid(side, uavs, 40000);
   cfg.map.obstacles = 3;
-  cfg.fleet.uavs = uavs;
-  cfg.fleet.endurance_s = 40000;
   return cfg;
 }
 

@@ -14,6 +14,7 @@
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 #include "sert/world/world.h"
+#include "common/test_helpers.h"
 #include "test_util.h"
 
 namespace sert::planners {
@@ -22,17 +23,9 @@ namespace {
 using State = GreedyRolloutPolicy::State;
 using Objective = GreedyRolloutPolicy::Objective;
 
+// A fresh layout of `generator` per episode, density 0.25, on `side` x `side` cells.
 world::ScenarioConfig Generated(const char* generator, int side, int uavs) {
-  world::ScenarioConfig cfg;
-  cfg.area.cell_m = 200;
-  cfg.area.width_m = side * 200.0;
-  cfg.area.height_m = side * 200.0;
-  cfg.map.obstacles = 0;
-  cfg.map.generator = generator;
-  cfg.map.generator_density = 0.25;
-  cfg.fleet.uavs = uavs;
-  cfg.fleet.endurance_s = 20000;
-  return cfg;
+  return testutil::GeneratedGrid(generator, side, uavs, 0.25, 20000);
 }
 
 TEST(RolloutLatency, FactoryKnowsIt) {

@@ -14,6 +14,7 @@
 #include "sert/core/error.h"
 #include "sert/world/env.h"
 #include "sert/world/world.h"
+#include "common/test_helpers.h"
 #include "test_util.h"
 
 namespace sert::world {
@@ -159,16 +160,9 @@ TEST(MapGenerators, ACropIsAWindowOfItsSource) {
   }
 }
 
+// 3 UAVs on a fresh layout of `generator` per episode, density 0.25, the default endurance.
 ScenarioConfig GeneratedScenario(const std::string& generator, int side) {
-  ScenarioConfig cfg;
-  cfg.area.cell_m = 200;
-  cfg.area.width_m = side * 200.0;
-  cfg.area.height_m = side * 200.0;
-  cfg.map.obstacles = 0;
-  cfg.map.generator = generator;
-  cfg.map.generator_density = 0.25;
-  cfg.fleet.uavs = 3;
-  return cfg;
+  return testutil::GeneratedGrid(generator, side, 3, 0.25, ScenarioConfig{}.fleet.endurance_s);
 }
 
 TEST(MapGenerators, EachEpisodeMeetsAFreshLayoutWithTheStartsOnFreeCells) {
