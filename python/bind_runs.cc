@@ -123,7 +123,8 @@ void BindRuns(pyb::module_& m) {
       "evaluate",
       [](const std::string& planner, const std::string& run, const std::string& algo,
          const std::string& preset, const std::string& scenario,
-         const std::vector<std::string>& overrides, int episodes, uint64_t seed, bool loop_guard) {
+         const std::vector<std::string>& overrides, int episodes, uint64_t seed, bool loop_guard,
+         int lookahead) {
         EvaluateRequest req;
         req.planner = planner;
         req.run = run;
@@ -134,6 +135,7 @@ void BindRuns(pyb::module_& m) {
         req.episodes = episodes;
         req.seed = seed;
         req.loop_guard = loop_guard;
+        req.lookahead = lookahead;
         MetricsColumns cols;
         {
           pyb::gil_scoped_release release;
@@ -152,7 +154,7 @@ void BindRuns(pyb::module_& m) {
       },
       pyb::arg("planner"), pyb::arg("run"), pyb::arg("algo"), pyb::arg("preset"),
       pyb::arg("scenario"), pyb::arg("overrides"), pyb::arg("episodes"), pyb::arg("seed"),
-      pyb::arg("loop_guard") = false);
+      pyb::arg("loop_guard") = false, pyb::arg("lookahead") = 0);
 }
 
 }  // namespace sert::py

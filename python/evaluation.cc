@@ -2,12 +2,14 @@
 // the command-line twins).
 #include "evaluation.h"
 
+#include <memory>
 #include <utility>
 
 #include "scenario_source.h"
 #include "sert/core/error.h"
 #include "sert/fault/fault_runner.h"
 #include "sert/fault/fault_tolerant_policy.h"
+#include "sert/fault/learned_lookahead.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
 #include "sert/train/eval_policy.h"
@@ -56,9 +58,12 @@ MetricsColumns EvaluateRun(const EvaluateRequest& req) {
   const bool plus = resolved.plus;
   const auto policy = train::MakeEvalPolicy(req.run, member, run_cfg, sc.config, sc.base_dir,
                                             *sc.world, plus, req.loop_guard, algo);
+  std::unique_ptr<fault::LookaheadPolicy> lookahead;
+  if (req.lookahead > 0) lookahead = std::make_unique<fault::LookaheadPolicy>(*policy, req.lookahead);
+  world::Policy& flown = lookahead ? static_cast<world::Policy&>(*lookahead) : *policy;
   world::Env env(sc.world);
   MetricsColumns out;
-  fault::RunFaultEpisodes(env, *policy, plus ? policy.get() : nullptr, req.seed, req.episodes,
+  fault::RunFaultEpisodes(env, flown, plus ? policy.get() : nullptr, req.seed, req.episodes,
                           nullptr, [&](int k, const fault::FaultEpisode& e) {
                             auto scalars = world::ScalarMetrics(e.metrics);
                             for (auto& f : fault::FaultScalars(e.faults))
@@ -80,6 +85,7 @@ MetricsColumns Evaluate(const EvaluateRequest& req) {
   if (!req.planner.empty()) {
     if (!req.algo.empty()) ThrowInput("evaluate: algo applies to a run, not to a planner");
     if (req.loop_guard) ThrowInput("evaluate: loop_guard applies to a run, not to a planner");
+    if (req.lookahead != 0) ThrowInput("evaluate: lookahead applies to a run, not to a planner");
     return EvaluatePlanner(req);
   }
   return EvaluateRun(req);

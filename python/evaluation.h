@@ -29,6 +29,7 @@ struct EvaluateRequest {
   int episodes = 100;
   uint64_t seed = 1;
   bool loop_guard = false;  // run only: `sert eval --loop-guard` (fault/loop_guard.h)
+  int lookahead = 0;  // run only: `sert eval --lookahead K` (fault/learned_lookahead.h)
 };
 
 MetricsColumns Evaluate(const EvaluateRequest& req);

@@ -25,6 +25,7 @@
 #include "sert/core/text.h"
 #include "sert/fault/fault_runner.h"
 #include "sert/fault/fault_tolerant_policy.h"
+#include "sert/fault/learned_lookahead.h"
 #include "sert/train/eval_policy.h"
 #include "sert/train/evaluate.h"
 #include "sert/train/policy_bank_run.h"
@@ -46,6 +47,7 @@ struct EvalArgs {
   std::string out_dir;
   std::string trace_file;
   bool loop_guard = false;
+  int lookahead = 0;
 };
 
 // Replaces src's [faults] with the file's, then re-applies the --set faults.* overrides.
@@ -136,16 +138,22 @@ void RunEval(const EvalArgs& args) {
   const auto policy = train::MakeEvalPolicy(args.run_dir, member, run_cfg, sc.config, src.base_dir,
                                             *sc.world, plus, args.loop_guard, algo);
 
+  std::unique_ptr<fault::LookaheadPolicy> lookahead;
+  if (args.lookahead > 0) lookahead = std::make_unique<fault::LookaheadPolicy>(*policy, args.lookahead);
+  world::Policy& flown = lookahead ? static_cast<world::Policy&>(*lookahead) : *policy;
+
   const FolderLock lock(args.out_dir, "--out");
   world::Env env(sc.world);
   std::unique_ptr<planners::CsvTrace> trace;
   if (!args.trace_file.empty()) trace = std::make_unique<planners::CsvTrace>();
   Progress progress(algo, args.episodes);
   int successes = 0;
+  long long overrides = 0;
   const auto episodes = fault::RunFaultEpisodes(
-      env, *policy, plus ? policy.get() : nullptr, seed, args.episodes, trace.get(),
+      env, flown, plus ? policy.get() : nullptr, seed, args.episodes, trace.get(),
       [&](int k, const fault::FaultEpisode& e) {
         successes += e.metrics.success ? 1 : 0;
+        if (lookahead) overrides += lookahead->overrides();
         progress.Update(k + 1, fmt::format("success {:.0f}%", 100.0 * successes / (k + 1)));
       });
   progress.Finish();
@@ -161,6 +169,11 @@ void RunEval(const EvalArgs& args) {
   summary["run"] = args.run_dir;
   summary["algo"] = algo;
   summary["loop_guard"] = args.loop_guard;
+  summary["lookahead"] = args.lookahead;
+  if (lookahead) {
+    summary["lookahead_overrides_per_episode"] =
+        static_cast<double>(overrides) / static_cast<double>(args.episodes);
+  }
 
   const fs::path out(args.out_dir);
   WriteFileAtomic(out / "metrics.csv", MetricsWithFaultsCsv(episodes, seed));
@@ -182,6 +195,10 @@ void RunEval(const EvalArgs& args) {
   if (args.loop_guard) {
     fmt::print("  loop-guard moves    {:.2f} per episode\n",
                f["loop_guard_overrides"]["mean"].get<double>());
+  }
+  if (lookahead) {
+    fmt::print("  lookahead moves     {:.2f} per episode (K = {})\n",
+               summary["lookahead_overrides_per_episode"].get<double>(), args.lookahead);
   }
   if (sc.config.faults.Any()) {
     fmt::print("  steps disconnected  {:.2f}\n", f["steps_disconnected"]["mean"].get<double>());
@@ -215,6 +232,13 @@ void AddEvalCommand(CLI::App& app) {
       "--loop-guard", args->loop_guard,
       "a UAV about to re-enter a cell it visited since its map last changed takes its "
       "least-visited move instead (breaks the loops of greedy policies; not in the paper)");
+  cmd->add_option("--lookahead", args->lookahead,
+                  "the UGV's rollout over the learned policy each step: K simulated steps of "
+                  "the network, then the greedy completion (needs the link; 0: off; not in the "
+                  "paper)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, fault::LookaheadPolicy::kMaxHorizon))
+      ->type_name("K");
   cmd->add_option("--episodes", args->episodes, "evaluation episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 100'000'000));

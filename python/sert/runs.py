@@ -90,11 +90,11 @@ def load_run(path, fleet=None):
 
 
 def evaluate(run=None, planner=None, preset=None, scenario=None, overrides=None, episodes=100,
-             seed=1, algo=None, loop_guard=False):
+             seed=1, algo=None, loop_guard=False, lookahead=0):
     """The episodes of ``sert eval --run RUN`` or ``sert simulate --planner NAME`` (the same
     seeds and scenario rules: a run flies its own scenario unless ``preset`` / ``scenario`` is
     given; ``algo="sert-dqn+"`` for fault-tolerant execution; ``loop_guard=True`` is
-    ``sert eval --loop-guard``) as {column: ndarray} in metrics.csv's order: episode, seed,
+    ``sert eval --loop-guard``; ``lookahead=K`` is ``sert eval --lookahead K``) as {column: ndarray} in metrics.csv's order: episode, seed,
     then every metric."""
     if isinstance(run, Run):
         run = run.path
@@ -105,4 +105,5 @@ def evaluate(run=None, planner=None, preset=None, scenario=None, overrides=None,
                                checks.path("scenario", scenario, allow_none=True) or "",
                                _overrides(overrides),
                                checks.integer("episodes", episodes, 1, 100_000_000),
-                               checks.seed(seed), checks.flag("loop_guard", loop_guard)))
+                               checks.seed(seed), checks.flag("loop_guard", loop_guard),
+                               checks.integer("lookahead", lookahead, 0, 100_000)))

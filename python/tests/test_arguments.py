@@ -39,6 +39,8 @@ class ArgumentTypesTest(unittest.TestCase):
                              r"^episodes = '3'")
         one_line_value_error(self, lambda: sert.evaluate(planner="greedy", loop_guard="yes"),
                              r"^loop_guard = 'yes': expected True or False$")
+        one_line_value_error(self, lambda: sert.evaluate(planner="greedy", lookahead=-1),
+                             r"^lookahead = -1: expected an integer in 0\.\.100000$")
         # numpy integers are integers.
         venv = sert.VectorEnv(num_envs=np.int64(2), seed=np.uint64(3))
         self.assertEqual(venv.num_envs, 2)

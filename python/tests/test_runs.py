@@ -96,6 +96,19 @@ class RunsTest(TempDirCase):
         with self.assertRaisesRegex(Exception, "loop_guard applies to a run"):
             sert.evaluate(planner="greedy", preset="paper-small", episodes=1, loop_guard=True)
 
+    def test_evaluate_with_the_lookahead_matches_eval(self):
+        out = os.path.join(self.tmp, "lookahead")
+        code, _, err = run_cli("eval", "--run", PAPER_SMALL_RUN, "--episodes", "5", "--seed", "7",
+                               "--lookahead", "100000", "--out", out)
+        self.assertEqual(code, 0, err)
+        metrics = read_csv(os.path.join(out, "metrics.csv"))
+        cols = sert.evaluate(run=PAPER_SMALL_RUN, episodes=5, seed=7, lookahead=100000)
+        for k, row in enumerate(metrics):
+            for name in ("coverage_time_s", "overlap_cells", "success"):
+                self.assertEqual(float(cols[name][k]), float(row[name]), (k, name))
+        with self.assertRaisesRegex(Exception, "lookahead applies to a run"):
+            sert.evaluate(planner="greedy", preset="paper-small", episodes=1, lookahead=5)
+
     def test_tiny_madqn_run_with_per_uav_networks(self):
         run_dir = os.path.join(self.tmp, "madqn")
         code, _, err = run_cli("train", "--preset", "paper-small", "--algo", "madqn",

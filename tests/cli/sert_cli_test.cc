@@ -370,6 +370,21 @@ TEST_F(SertCli, EvalWithTheLoopGuardReportsItsMoves) {
   EXPECT_THAT(csv.substr(0, csv.find('\n')), HasSubstr("loop_guard_overrides"));
 }
 
+TEST_F(SertCli, EvalWithTheLookaheadFliesTheUgvsRolloutOverTheNetwork) {
+  // --lookahead K (fault/learned_lookahead.h) on models/paper-large: every mission finished,
+  // the moves it changed reported, and K in summary.json; K outside [0, 100000] refused.
+  const std::string run = std::string(SERT_SOURCE_DIR) + "/models/paper-large";
+  ASSERT_EQ(Run("eval --run " + run + " --episodes 3 --seed 1 --lookahead 100000 --out la"), 0)
+      << err_;
+  EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
+  EXPECT_THAT(out_, HasSubstr("lookahead moves"));
+  const std::string summary = Slurp(dir_ / "la" / "summary.json");
+  EXPECT_THAT(summary, HasSubstr("\"lookahead\": 100000"));
+  EXPECT_THAT(summary, HasSubstr("lookahead_overrides_per_episode"));
+  ExpectInputError("eval --run " + run + " --episodes 1 --lookahead 100001 --out x", "--lookahead");
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
+}
+
 TEST_F(SertCli, ResumeRefusesTheOptionsItWouldIgnore) {
   for (const char* option :
        {"--episodes 5", "--seed 3", "--algo madqn", "--map floor_small", "--fleet-sizes 1,2",

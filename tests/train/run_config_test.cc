@@ -113,8 +113,16 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
       ReadError("demonstrations = \"rollout\"\nexpert_labels = true\nmargin_costs = \"ties\""), "");
   EXPECT_TRUE(has(ReadError("demonstrations = \"greedy\"\nmargin_costs = \"steps\""),
                   "learner.margin_costs = \"steps\" needs the rollout planner's lookahead: "
-                  "learner.demonstrations must be \"rollout\" or \"rollout-latency\", not "
-                  "\"greedy\""));
+                  "learner.demonstrations must be \"rollout\", \"rollout-latency\" or "
+                  "\"lookahead\", not \"greedy\""));
+  // The lookahead teacher names its run, and only it reads one.
+  EXPECT_TRUE(has(ReadError("demonstrations = \"lookahead\""), "needs learner.teacher_run"));
+  EXPECT_TRUE(has(ReadError("demonstrations = \"rollout\"\nteacher_run = \"models/x\""),
+                  "learner.teacher_run = \"models/x\" is read only by learner.demonstrations = "
+                  "\"lookahead\" (it is \"rollout\")"));
+  EXPECT_EQ(ReadError("demonstrations = \"lookahead\"\nteacher_run = \"models/x\"\n"
+                      "expert_labels = true\nmargin_costs = \"ties\""),
+            "");
   EXPECT_EQ(ReadError("demonstrations = \"rollout-latency\"\nexpert_labels = true\n"
                       "margin_costs = \"steps\""),
             "");

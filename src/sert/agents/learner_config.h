@@ -28,12 +28,16 @@
 //                           planner with full map knowledge, small grids only) | optimal-online
 //                           (the exact planner on the fleet's map, replanned) | rollout (the
 //                           multi-agent rollout over greedy, any grid) | rollout-latency (the
-//                           same ranked by the cells' latency, for dense layouts): planner episodes
+//                           same ranked by the cells' latency, for dense layouts) | lookahead (the
+//                           UGV's rollout over the trained network of teacher_run,
+//                           fault/learned_lookahead.h: approximate policy iteration): planner episodes
 //                           kept in the replay from the start (DQfD, Hester et al. 2018), with
 //                           demo_episodes per planner, demo_fraction of each batch, the
 //                           large-margin loss (margin 0.8, margin_weight decaying linearly to 0
 //                           over margin_decay_steps; 0 = constant) and pretrain_steps updates
 //                           on the demonstrations before the first environment step
+//   teacher_run = ""        the trained run whose network the lookahead teacher simulates
+//                           (demonstrations = "lookahead" only)
 //   expert_mix = 0          share of training UAV-steps flown by the (single) demonstrating
 //                           planner instead of the learner, each flagged in the replay and
 //                           given the large-margin loss like a demonstration: labels on the
@@ -45,7 +49,8 @@
 //                           on the learner's own states (Ross et al. 2011), where expert_mix
 //                           labels only the states the planner flies from
 //   margin_costs = "none"   the large-margin loss's l(a_E, a) from the rollout planner's
-//                           lookahead (demonstrations = "rollout" or "rollout-latency"), which
+//                           lookahead (demonstrations = "rollout", "rollout-latency" or
+//                           "lookahead"), which
 //                           simulates every move to the episode's end: "none" margin on every other
 //                           move (DQfD); "ties" no margin on a move it foresees finishing as soon
 //                           as a_E; "steps" margin times the steps more it foresees (AggreVaTe's
@@ -109,11 +114,13 @@ enum class Demonstrations {
   kOptimal,
   kOptimalOnline,
   kRollout,
-  kRolloutLatency
+  kRolloutLatency,
+  kLookahead
 };
-inline constexpr std::array<std::string_view, 8> kDemonstrationNames = {
+inline constexpr std::array<std::string_view, 9> kDemonstrationNames = {
     "none",    "greedy",         "boustrophedon", "greedy+boustrophedon",
-    "optimal", "optimal-online", "rollout",       "rollout-latency"};
+    "optimal", "optimal-online", "rollout",       "rollout-latency",
+    "lookahead"};
 enum class MarginCosts { kNone, kTies, kSteps };
 inline constexpr std::array<std::string_view, 3> kMarginCostNames = {"none", "ties", "steps"};
 enum class NStepCut { kNone, kOffLabel };
@@ -156,6 +163,7 @@ struct LearnerConfig {
   bool shared_network = false;
   int n_step = 1;
   std::string demonstrations = "none";
+  std::string teacher_run;
   int demo_episodes = 100;
   double demo_fraction = 0.25;
   double margin = 0.8;
@@ -247,6 +255,9 @@ struct LearnerConfig {
     v.Optional("expert_labels", expert_labels, false,
                "the demonstrating planner labels every UAV-step the learner flies with its own "
                "move there, given the large-margin loss (DAgger)");
+    v.Optional("teacher_run", teacher_run, std::string(),
+               "run directory whose trained network the lookahead teacher simulates "
+               "(demonstrations = \"lookahead\")");
     v.OptionalChoice("margin_costs", margin_costs, "none",
                      "large-margin l(a_E, a) from the rollout planner's lookahead: none (margin "
                      "on every other move), ties (none on a move foreseen to finish as soon), "

@@ -197,6 +197,18 @@ Move FaultTolerantPolicy::Act(const Env& env, int uav) {
   return move;
 }
 
+uint8_t FaultTolerantPolicy::ActionMaskOf(const Env& env, int uav) const {
+  world::LocalScratch scratch;
+  const LocalView view = world::MakeLocalView(env, uav, kind_, scratch);
+  return assign_.learner->ActionMask(view, env.LegalMask(uav));
+}
+
+void FaultTolerantPolicy::UseMove(const Env& env, int uav, Move move) {
+  if (mode_ == ExecutionMode::kPlus && env.UgvHears(uav)) {
+    replica_.HeardTarget(uav, world::Apply(env.pos(uav), move));
+  }
+}
+
 LocalView FaultTolerantPolicy::ShadowView(const Env& env, int uav,
                                           world::LocalScratch& scratch) const {
   SERT_CHECK(env.UgvBelievedPos(uav).Valid());  // a view needs a position to centre on

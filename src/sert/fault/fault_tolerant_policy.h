@@ -76,6 +76,13 @@ class FaultTolerantPolicy final : public world::Policy, public UgvHook {
   int survivors() const { return survivors_; }
   // The UGV's view of UAV `uav` for its shadow (see above).
   world::LocalView ShadowView(const world::Env& env, int uav, world::LocalScratch& scratch) const;
+  // What the learner observes (the merged map, or MADQN's own).
+  world::ObsKind obs_kind() const { return kind_; }
+  // The moves UAV `uav`'s networks choose among on its view in this decision phase.
+  uint8_t ActionMaskOf(const world::Env& env, int uav) const;
+  // Another executor (learned_lookahead.h) flies `move` for UAV `uav` in place of this
+  // policy's Act: the UGV hears that target instead.
+  void UseMove(const world::Env& env, int uav, world::Move move);
 
  private:
   void StartStep(const world::Env& env);  // fleet change, then the UGV's q_int broadcast

@@ -55,7 +55,35 @@
 
 namespace sert::planners {
 
-class GreedyRolloutPolicy : public world::Policy {
+// How a simulation ended: steps until the last reachable cell was covered, overlaps
+// (entries into covered cells), the sum over steps of the cells still uncovered and, under
+// kLatency, the same discounted (0.95 per step; 0 under kFinish); `rank` the objective's key
+// before them (0 for kFinish, which ranks by the steps, the overlaps and the uncovered sum in
+// turn). Equal costs tie (the base policy's move wins).
+struct RolloutCost {
+  int steps = 0;
+  int overlaps = 0;
+  long long uncovered_sum = 0;
+  double discounted_latency = 0;
+  long long rank = 0;
+  friend bool operator<(const RolloutCost& a, const RolloutCost& b) {
+    if (a.rank != b.rank) return a.rank < b.rank;
+    if (a.steps != b.steps) return a.steps < b.steps;
+    if (a.overlaps != b.overlaps) return a.overlaps < b.overlaps;
+    return a.uncovered_sum < b.uncovered_sum;
+  }
+  friend bool operator==(const RolloutCost& a, const RolloutCost& b) = default;
+};
+
+// A teacher whose lookahead costed the moves it could make this step (learner.margin_costs):
+// per UAV, per move; steps < 0 where a move was not simulated.
+class MoveCosts {
+ public:
+  virtual ~MoveCosts() = default;
+  virtual const std::array<RolloutCost, 4>& costs(int uav) const = 0;
+};
+
+class GreedyRolloutPolicy : public world::Policy, public MoveCosts {
  public:
   // What a simulation is ranked by: its finishing time (`rollout`) or the cells' latency
   // (`rollout-latency`).
@@ -72,31 +100,15 @@ class GreedyRolloutPolicy : public world::Policy {
     std::vector<uint8_t> covered;  // per cell: 1 covered
     std::vector<int> pos;          // per UAV: cell index, -1 when not flying
   };
-  // How a simulation ended: steps until the last reachable cell was covered, overlaps
-  // (entries into covered cells), the sum over steps of the cells still uncovered and, under
-  // kLatency, the same discounted (0.95 per step; 0 under kFinish); `rank` the objective's key
-  // before them (0 for kFinish, which ranks by the steps, the overlaps and the uncovered sum in
-  // turn). Equal costs tie (the base policy's move wins).
-  struct Cost {
-    int steps = 0;
-    int overlaps = 0;
-    long long uncovered_sum = 0;
-    double discounted_latency = 0;
-    long long rank = 0;
-    friend bool operator<(const Cost& a, const Cost& b) {
-      if (a.rank != b.rank) return a.rank < b.rank;
-      if (a.steps != b.steps) return a.steps < b.steps;
-      if (a.overlaps != b.overlaps) return a.overlaps < b.overlaps;
-      return a.uncovered_sum < b.uncovered_sum;
-    }
-    friend bool operator==(const Cost& a, const Cost& b) = default;
-  };
+  using Cost = RolloutCost;
 
   // In the model, this step's: the base policy's cost and that of the joint move chosen
   // (never more steps; overlaps may be more, as the base policy may stay and a UAV may not).
   Cost base_cost() const { return base_cost_; }
   Cost joint_cost() const { return joint_cost_; }
-  const std::array<Cost, 4>& costs(int uav) const { return costs_[static_cast<size_t>(uav)]; }
+  const std::array<Cost, 4>& costs(int uav) const override {
+    return costs_[static_cast<size_t>(uav)];
+  }
 
   // ---- the model, public for tests ----
   // Sets the model's grid (obstacles as blocked) and step limit.

@@ -4,6 +4,10 @@
 #include <algorithm>
 
 #include "sert/core/error.h"
+#include "sert/fault/learned_lookahead.h"
+#include "sert/train/evaluate.h"
+#include "sert/train/policy_bank_run.h"
+#include "sert/train/trainer.h"
 #include "sert/planners/greedy_rollout.h"
 #include "sert/planners/planner.h"
 #include "sert/planners/rollout.h"
@@ -17,10 +21,32 @@ uint64_t DemoRunSeed(uint64_t seed, size_t planner) {
 }
 }  // namespace
 
+std::unique_ptr<world::Policy> MakeTeacher(const std::string& name,
+                                           const agents::LearnerConfig& cfg,
+                                           const world::World& world) {
+  if (name != "lookahead") return planners::MakePlanner(name, world);
+  std::shared_ptr<agents::Learner> learner;
+  try {
+    const std::string run = RunForFleet(cfg.teacher_run, world.num_uavs());
+    learner = LoadTrainedLearner(run, ReadRunConfig(run), world);
+  } catch (const InputError& e) {
+    ThrowInput("learner.teacher_run = \"{}\": {}", cfg.teacher_run, e.what());
+  }
+  auto inner = std::make_unique<fault::FaultTolerantPolicy>(
+      std::move(learner), fault::PolicyBank{}, fault::ExecutionMode::kStale, "teacher");
+  try {
+    return std::make_unique<fault::LookaheadPolicy>(std::move(inner),
+                                                    fault::LookaheadPolicy::kMaxHorizon);
+  } catch (const InputError& e) {
+    ThrowInput("learner.teacher_run = \"{}\": {}", cfg.teacher_run, e.what());
+  }
+}
+
 void CheckDemonstrations(const agents::LearnerConfig& cfg,
                          const std::shared_ptr<const world::World>& world, uint64_t seed) {
   const auto planners = agents::DemonstrationPlanners(agents::ParseChoices(cfg).demonstrations);
   for (size_t p = 0; p < planners.size(); ++p) {
+    if (planners[p] == "lookahead") (void)MakeTeacher(planners[p], cfg, *world);
     if (!planners::UsesExactSearch(planners[p])) continue;
     world::Env env(world);
     auto policy = planners::MakePlanner(planners[p], *world);
@@ -42,7 +68,7 @@ DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
   if (planners.empty()) return stats;
   world::Env env(world);
   for (size_t p = 0; p < planners.size(); ++p) {
-    auto policy = planners::MakePlanner(planners[p], *world);
+    auto policy = MakeTeacher(planners[p], cfg, *world);
     const uint64_t run_seed = DemoRunSeed(seed, p);
     for (int e = 0; e < cfg.demo_episodes; ++e) {
       const uint64_t episode_seed = planners::EpisodeSeed(run_seed, e);
@@ -80,7 +106,7 @@ bool TeacherMove(world::Policy& teacher, const world::Env& env, int uav, world::
 
 bool TeacherExtraSteps(const world::Policy& teacher, int uav, world::Move label,
                        std::array<int, world::kNumMoves>& extra) {
-  const auto* rollout = dynamic_cast<const planners::GreedyRolloutPolicy*>(&teacher);
+  const auto* rollout = dynamic_cast<const planners::MoveCosts*>(&teacher);
   if (rollout == nullptr) return false;
   const auto& costs = rollout->costs(uav);
   const int own = costs[static_cast<size_t>(label)].steps;

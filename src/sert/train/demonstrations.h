@@ -1,6 +1,7 @@
 // Demonstrations for DQfD-style learning (Hester et al. 2018, "Deep Q-learning from
 // Demonstrations"; README "Learning"): episodes of the non-learning planners of
-// learner.demonstrations (greedy, boustrophedon, optimal, optimal-online, rollout) played through
+// learner.demonstrations (greedy, boustrophedon, optimal, optimal-online, rollout, or the
+// lookahead over a trained network) played through
 // the same environment as the learner and written into the replay store with the learner's own
 // snapshots, then pinned there for the whole run (replay/transition_store.h). Episode e of planner
 // p (in the order of learner.demonstrations) resets with EpisodeSeed(DeriveSeed(run seed, 0xDE30 +
@@ -10,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "sert/agents/learner_config.h"
 #include "sert/replay/transition_store.h"
@@ -24,6 +26,16 @@ struct DemonstrationStats {
   int64_t transitions = 0;
   int successes = 0;
 };
+
+// The teacher `name` of learner.demonstrations (one of DemonstrationPlanners) for `world`: the
+// planner of that name (planners::MakePlanner), or for "lookahead" the UGV's rollout over the
+// trained network of learner.teacher_run (fault/learned_lookahead.h), simulated to the
+// episode's end: approximate policy iteration, the next teacher made from the last network.
+// Throws InputError naming learner.teacher_run when it is not a trained run whose network
+// flies `world`.
+std::unique_ptr<world::Policy> MakeTeacher(const std::string& name,
+                                           const agents::LearnerConfig& cfg,
+                                           const world::World& world);
 
 // Writes learner.demo_episodes episodes of every demonstrating planner into `store` (which
 // must be empty) and pins them. Does nothing when learner.demonstrations is "none".

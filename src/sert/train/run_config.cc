@@ -41,12 +41,25 @@ void RunConfig::Validate(const std::string& source) const {
         "learner.margin_weight must be positive (it is 0)");
   }
   if (lc.UsesMarginCosts() && lc.demonstrations != agents::Demonstrations::kRollout &&
-      lc.demonstrations != agents::Demonstrations::kRolloutLatency) {
+      lc.demonstrations != agents::Demonstrations::kRolloutLatency &&
+      lc.demonstrations != agents::Demonstrations::kLookahead) {
     fail(
         fmt::format("learner.margin_costs = \"{}\" needs the rollout planner's lookahead: "
-                    "learner.demonstrations must be \"rollout\" or \"rollout-latency\", "
-                    "not \"{}\"",
+                    "learner.demonstrations must be \"rollout\", \"rollout-latency\" or "
+                    "\"lookahead\", not \"{}\"",
                     l.margin_costs, l.demonstrations));
+  }
+  const bool lookahead = lc.demonstrations == agents::Demonstrations::kLookahead;
+  if (lookahead && l.teacher_run.empty()) {
+    fail(
+        "learner.demonstrations = \"lookahead\" needs learner.teacher_run: the trained run whose "
+        "network the teacher simulates");
+  }
+  if (!lookahead && !l.teacher_run.empty()) {
+    fail(fmt::format(
+        "learner.teacher_run = \"{}\" is read only by learner.demonstrations = \"lookahead\" "
+        "(it is \"{}\")",
+        l.teacher_run, l.demonstrations));
   }
   if (l.intermediate_n_step > 0 && lc.algo != agents::Algo::kSert) {
     fail(fmt::format(

@@ -43,8 +43,8 @@ TrainingLoop::TrainingLoop(RunConfig cfg, std::string run_dir, TrainOptions opti
   // learner.expert_mix: the demonstrating planner flies that share of the UAV-steps;
   // learner.expert_labels: it labels every UAV-step with its move there.
   if (cfg_.learner.expert_mix > 0 || cfg_.learner.expert_labels) {
-    teacher_ = planners::MakePlanner(agents::DemonstrationPlanners(choices_.demonstrations).front(),
-                                     *world_);
+    teacher_ = MakeTeacher(agents::DemonstrationPlanners(choices_.demonstrations).front(),
+                           cfg_.learner, *world_);
   }
 }
 
