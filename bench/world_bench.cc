@@ -2,7 +2,8 @@
 // 2 UAVs) and paper-large (15 x 15, 5 UAVs), with and without encoding every UAV's local
 // observation every step, and the local encoder alone; the same on AR0205SR (220 x 220 cells,
 // a building of the MovingAI benchmarks) with 32 UAVs, where the window observation's
-// whole-grid searches make its cost grow with the grid.
+// whole-grid searches make its cost grow with the grid. BM_EnvStepFullMerge: the same steps
+// with whole maps merged at every exchange, the merge before it was incremental.
 // Goals on the 2-core dev machine, one thread: >= 1,000,000 UAV-steps/s without encoding on
 // 15 x 15 / 5 UAVs, and a 5 x 5 local observation encoded in <= 1 us.
 // The random numbers are drawn before timing; an episode that ends is Reset (a new seed)
@@ -66,9 +67,10 @@ Move PickLegal(uint8_t mask, uint32_t r) {
 
 // UAV-steps per second; with `encode`, every alive UAV's local observation is encoded before
 // it chooses, as a policy would.
-void RunSteps(benchmark::State& state, const char* preset, bool encode) {
+void RunSteps(benchmark::State& state, const char* preset, bool encode, bool full_merge = false) {
   auto world = PresetWorld(preset);
   Env env(world);
+  if (full_merge) env.SetMergeMode(sert::world::MergeMode::kFull);
   uint64_t seed = 1;
   env.Reset(seed);
   Draws draws;
@@ -100,6 +102,9 @@ void RunSteps(benchmark::State& state, const char* preset, bool encode) {
 }
 
 void BM_EnvStep(benchmark::State& state, const char* preset) { RunSteps(state, preset, false); }
+void BM_EnvStepFullMerge(benchmark::State& state, const char* preset) {
+  RunSteps(state, preset, false, true);
+}
 void BM_EnvStepEncodeLocal(benchmark::State& state, const char* preset) {
   RunSteps(state, preset, true);
 }
@@ -154,6 +159,7 @@ void BM_EncodeGlobal(benchmark::State& state, const char* preset) {
 // paper-small: 5 x 5, 2 UAVs, 1 obstacle; paper-large: 15 x 15, 5 UAVs, 5 obstacles.
 BENCHMARK_CAPTURE(BM_EnvStep, paper_small_5x5_2uav, "paper-small");
 BENCHMARK_CAPTURE(BM_EnvStep, paper_large_15x15_5uav, "paper-large");
+BENCHMARK_CAPTURE(BM_EnvStepFullMerge, paper_large_15x15_5uav, "paper-large");
 BENCHMARK_CAPTURE(BM_EnvStepEncodeLocal, paper_small_5x5_2uav, "paper-small");
 BENCHMARK_CAPTURE(BM_EnvStepEncodeLocal, paper_large_15x15_5uav, "paper-large");
 BENCHMARK_CAPTURE(BM_EncodeLocal, 5x5, "paper-small");
@@ -161,6 +167,7 @@ BENCHMARK_CAPTURE(BM_EncodeLocal, 15x15, "paper-large");
 BENCHMARK_CAPTURE(BM_EncodeLocalWindow, 5x5, "paper-small");
 BENCHMARK_CAPTURE(BM_EncodeLocalWindow, 15x15, "paper-large");
 BENCHMARK_CAPTURE(BM_EnvStep, ar0205sr_220x220_32uav, "ar0205sr-32");
+BENCHMARK_CAPTURE(BM_EnvStepFullMerge, ar0205sr_220x220_32uav, "ar0205sr-32");
 BENCHMARK_CAPTURE(BM_EncodeLocalWindow, ar0205sr_220x220_32uav, "ar0205sr-32");
 BENCHMARK_CAPTURE(BM_EncodeGlobal, 5x5_2uav, "paper-small");
 BENCHMARK_CAPTURE(BM_EncodeGlobal, 15x15_5uav, "paper-large");

@@ -169,8 +169,7 @@ float Env::Step() {
       } else if (truth().Blocked(moves_.target(i))) {
         ++metrics_.collisions_obstacle;
         // The UAV learns the obstacle it flew into, as sensing would (DESIGN.md §2).
-        SenseObstacle(truth().Index(moves_.target(i)), maps_.cdm(i), maps_.self_cdm(i),
-                      prediction_.flags(i));
+        maps_.SenseObstacle(i, truth().Index(moves_.target(i)), prediction_.flags(i));
       } else {
         ++metrics_.collisions_uav;
       }
@@ -203,8 +202,8 @@ float Env::Step() {
 }
 
 void Env::Sense(int uav) {
-  SenseAround(truth(), world_->config().fleet.sense_radius, pos(uav), maps_.cdm(uav),
-              maps_.self_cdm(uav), prediction_.flags(uav));
+  maps_.Sense(truth(), world_->config().fleet.sense_radius, uav, pos(uav),
+              prediction_.flags(uav));
 }
 
 void Env::ExchangeAndFail() {

@@ -49,6 +49,10 @@ class Env {
  public:
   explicit Env(std::shared_ptr<const World> world);
 
+  // How exchanges merge maps (map_merge.h; the results are the same): tests and benches
+  // compare the logged cells with whole maps.
+  void SetMergeMode(MergeMode mode) { maps_.set_merge_mode(mode); }
+
   // Starts an episode: random obstacles, starts and fault schedules flow from `seed`.
   // A first draw that is trapped (start_layout.h) is drawn again from the same stream.
   void Reset(uint64_t seed);

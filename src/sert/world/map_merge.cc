@@ -17,6 +17,95 @@ void SharedKnowledge::Resize(int uavs, int cells) {
   ugv_cdm_.assign(c, 0);
   known_pos_.assign(n * n, kNoPos);
   ugv_pos_.assign(n, kNoPos);
+  sync_.assign(n, -1);
+  log_.assign(n * kLogCells, 0);
+  log_count_.assign(n, 0);
+  set_merge_mode(mode_);
+}
+
+void SharedKnowledge::set_merge_mode(MergeMode mode) {
+  mode_ = mode;
+  logging_ = mode == MergeMode::kLogged || (mode == MergeMode::kAuto && cells_ >= kLoggedCells);
+  Unsync();
+}
+
+void SharedKnowledge::Unsync() {
+  std::fill(sync_.begin(), sync_.end(), -1);
+  std::fill(log_count_.begin(), log_count_.end(), 0);
+  ugv_sync_ = -1;
+}
+
+void SharedKnowledge::Written(int uav, int cell) {
+  const auto u = static_cast<size_t>(uav);
+  if (sync_[u] < 0) return;  // its next merge is a whole one anyway (always without logging_)
+  int& count = log_count_[u];
+  if (count == kLogCells) {
+    sync_[u] = -1;
+    count = 0;
+    return;
+  }
+  log_[u * kLogCells + static_cast<size_t>(count++)] = cell;
+}
+
+void SharedKnowledge::Sense(const GridMap& truth, int radius, int uav, Pos p,
+                            uint8_t* pred_flags) {
+  SenseAround(truth, radius, p, cdm(uav), self_cdm(uav), pred_flags);
+  const int rows = truth.rows(), cols = truth.cols();
+  for (int r = std::max(0, p.row - radius); r <= std::min(rows - 1, p.row + radius); ++r) {
+    for (int c = std::max(0, p.col - radius); c <= std::min(cols - 1, p.col + radius); ++c) {
+      Written(uav, r * cols + c);
+    }
+  }
+}
+
+void SharedKnowledge::SenseObstacle(int uav, int cell, uint8_t* pred_flags) {
+  world::SenseObstacle(cell, cdm(uav), self_cdm(uav), pred_flags);
+  Written(uav, cell);
+}
+
+void SharedKnowledge::MergeMaps(const int* members, int count, bool with_ugv) {
+  const auto cells = static_cast<size_t>(cells_);
+  const int held = with_ugv ? ugv_sync_ : sync_[static_cast<size_t>(members[0])];
+  bool logged = logging_ && held >= 0;
+  for (int k = 0; k < count && logged; ++k) logged = sync_[static_cast<size_t>(members[k])] == held;
+  if (logged) {  // nobody outside the group may hold that map
+    int holders = ugv_sync_ == held ? 1 : 0;
+    for (int i = 0; i < uavs_; ++i) holders += sync_[static_cast<size_t>(i)] == held ? 1 : 0;
+    logged = holders == count + (with_ugv ? 1 : 0);
+  }
+  uint8_t* ugv = with_ugv ? ugv_cdm_.data() : nullptr;
+  if (logged) {
+    // One map before the writes, so the merge is the element-wise max at the written cells.
+    for (int a = 0; a < count; ++a) {
+      const auto u = static_cast<size_t>(members[a]);
+      const int* log = &log_[u * kLogCells];
+      for (int k = 0; k < log_count_[u]; ++k) {
+        const auto c = static_cast<size_t>(log[k]);
+        uint8_t v = ugv != nullptr ? ugv[c] : 0;
+        for (int b = 0; b < count; ++b) v = std::max(v, cdm_[Row(members[b]) + c]);
+        if (ugv != nullptr) ugv[c] = v;
+        for (int b = 0; b < count; ++b) cdm_[Row(members[b]) + c] = v;
+      }
+    }
+  } else {
+    // Merge CDMs by element-wise max (paper §3.1.1) into the first member, then copy back.
+    uint8_t* merged = ugv != nullptr ? ugv : &cdm_[Row(members[0])];
+    for (int k = 0; k < count; ++k) {
+      const uint8_t* src = &cdm_[Row(members[k])];
+      if (src == merged) continue;
+      for (size_t c = 0; c < cells; ++c) merged[c] = std::max(merged[c], src[c]);
+    }
+    for (int k = 0; k < count; ++k) {
+      uint8_t* dst = &cdm_[Row(members[k])];
+      if (dst != merged) std::copy(merged, merged + cells, dst);
+    }
+  }
+  const int now = logged ? held : logging_ ? next_sync_++ : -1;
+  for (int k = 0; k < count; ++k) {
+    sync_[static_cast<size_t>(members[k])] = now;
+    log_count_[static_cast<size_t>(members[k])] = 0;
+  }
+  if (with_ugv) ugv_sync_ = now;
 }
 
 void SharedKnowledge::Reset() {
@@ -25,6 +114,7 @@ void SharedKnowledge::Reset() {
   std::fill(ugv_cdm_.begin(), ugv_cdm_.end(), 0);
   std::fill(known_pos_.begin(), known_pos_.end(), kNoPos);
   std::fill(ugv_pos_.begin(), ugv_pos_.end(), kNoPos);
+  Unsync();
 }
 
 void SharedKnowledge::KnowCovered(const GridMap& truth, int radius, Pos p,
@@ -34,13 +124,17 @@ void SharedKnowledge::KnowCovered(const GridMap& truth, int radius, Pos p,
     if (alive[static_cast<size_t>(i)] != 0) SenseAround(truth, radius, p, cdm(i), cdm(i), nullptr);
   }
   SenseAround(truth, radius, p, ugv_cdm_.data(), ugv_cdm_.data(), nullptr);
+  Unsync();
 }
 
 void SharedKnowledge::Exchange(const RadioLinks& links, const std::vector<uint8_t>& alive,
                                const std::vector<Pos>& pos, PredictionLayer& prediction) {
   const int n = uavs_;
-  const auto cells = static_cast<size_t>(cells_);
   prediction.DropHeard(links, alive);
+  // A UAV out of every group (failed, departed) holds no map the others need to match.
+  for (int i = 0; i < n; ++i) {
+    if (links.group(i) < 0) sync_[static_cast<size_t>(i)] = -1;
+  }
   auto believed = [&](int j) {  // the UGV's belief of UAV j's position
     const Pos p = prediction.pos(j);
     return p.Valid() ? p : ugv_pos_[static_cast<size_t>(j)];
@@ -61,18 +155,9 @@ void SharedKnowledge::Exchange(const RadioLinks& links, const std::vector<uint8_
     if (count == 0 || (count == 1 && !with_ugv)) continue;
     if (prediction.used()) {
       prediction.MergeGroup(members, count, with_ugv, cdm_.data(), ugv_cdm_.data());
+      Unsync();
     } else {
-      // Merge CDMs by element-wise max (paper §3.1.1) into the first member, then copy back.
-      uint8_t* merged = with_ugv ? ugv_cdm_.data() : &cdm_[static_cast<size_t>(members[0]) * cells];
-      for (int k = 0; k < count; ++k) {
-        const uint8_t* src = &cdm_[static_cast<size_t>(members[k]) * cells];
-        if (src == merged) continue;
-        for (size_t c = 0; c < cells; ++c) merged[c] = std::max(merged[c], src[c]);
-      }
-      for (int k = 0; k < count; ++k) {
-        uint8_t* dst = &cdm_[static_cast<size_t>(members[k]) * cells];
-        if (dst != merged) std::copy(merged, merged + cells, dst);
-      }
+      MergeMaps(members, count, with_ugv);
     }
     // Positions: members learn each other's; with the UGV, also its last-known positions.
     if (with_ugv) {
@@ -101,6 +186,7 @@ void SharedKnowledge::Exchange(const RadioLinks& links, const std::vector<uint8_
 }
 
 void SharedKnowledge::HandOver(int uav, const uint8_t* flags) {
+  ugv_sync_ = -1;  // the UGV's map changed outside any merge
   const auto cells = static_cast<size_t>(cells_);
   const uint8_t* own = &cdm_[Row(uav)];
   for (size_t c = 0; c < cells; ++c) {

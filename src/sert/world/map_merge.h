@@ -7,6 +7,14 @@
 // learn each other's positions, and, with the UGV, the UGV's belief of the others (its
 // prediction where it has one, prediction_layer.h). A failed or departed UAV leaves every
 // view. With the prediction layer on, the merge of prediction_layer.h runs instead.
+//
+// The merge is incremental where it can be: the members of a group that merged last time hold
+// one map, and since then each has written only the cells it sensed (Sense, SenseObstacle log
+// them), so the group merges those cells alone. It merges whole maps when its members do not
+// hold one map held by nobody else (a UAV rejoins, a group splits, the UGV docks a UAV, a
+// prediction, a long log): the result is the same either way (tests compare both). On grids
+// under kLoggedCells cells whole maps are cheaper than the log (bench/world_bench), so they
+// merge whole maps unless told otherwise.
 #pragma once
 
 #include <cstdint>
@@ -19,18 +27,26 @@
 
 namespace sert::world {
 
+// How the exchange merges maps: logged cells on large grids (kAuto), or always whole maps
+// (kFull), or logged cells on any grid (kLogged); the results are the same.
+enum class MergeMode : uint8_t { kAuto, kFull, kLogged };
+
 class SharedKnowledge {
  public:
   void Resize(int uavs, int cells);
   void Reset();  // a new episode: nothing known
 
-  uint8_t* cdm(int uav) { return &cdm_[Row(uav)]; }
   const uint8_t* cdm(int uav) const { return &cdm_[Row(uav)]; }
-  uint8_t* self_cdm(int uav) { return &self_cdm_[Row(uav)]; }
   const uint8_t* self_cdm(int uav) const { return &self_cdm_[Row(uav)]; }
   const uint8_t* ugv_cdm() const { return ugv_cdm_.data(); }
   Pos known_pos(int i, int j) const { return known_pos_[PosIndex(i, j)]; }
   Pos ugv_pos(int j) const { return ugv_pos_[static_cast<size_t>(j)]; }
+
+  // UAV `uav` senses around `p` (sensing.h SenseAround) on the `truth` grid.
+  void Sense(const GridMap& truth, int radius, int uav, Pos p, uint8_t* pred_flags);
+  // UAV `uav` flew into the obstacle at cell `cell` (sensing.h SenseObstacle).
+  void SenseObstacle(int uav, int cell, uint8_t* pred_flags);
+  void set_merge_mode(MergeMode mode);
 
   // One exchange among the groups of `links`, the UAVs at `pos` (alive = 0: gone).
   void Exchange(const RadioLinks& links, const std::vector<uint8_t>& alive,
@@ -51,8 +67,33 @@ class SharedKnowledge {
     return static_cast<size_t>(i) * static_cast<size_t>(uavs_) + static_cast<size_t>(j);
   }
 
+  uint8_t* cdm(int uav) { return &cdm_[Row(uav)]; }
+  uint8_t* self_cdm(int uav) { return &self_cdm_[Row(uav)]; }
+  // Notes cell `cell` written in UAV `uav`'s CDM since its last exchange.
+  void Written(int uav, int cell);
+  // Nobody holds a known map any more: the next exchanges merge whole maps.
+  void Unsync();
+  // Merges group `members` (and the UGV's map): only the logged cells when they hold one map
+  // that nobody else holds, else whole maps; then they hold a map of their own.
+  void MergeMaps(const int* members, int count, bool with_ugv);
+
+  // The most cells a UAV's log holds; past it the UAV's next exchange merges whole maps.
+  static constexpr int kLogCells = 512;
+  // The grids from which kAuto logs.
+  static constexpr int kLoggedCells = 4096;
+
   int uavs_ = 0;
   int cells_ = 0;
+  MergeMode mode_ = MergeMode::kAuto;
+  bool logging_ = false;  // whether this grid's exchanges merge logged cells
+  // sync_[i]: the map UAV i holds, by the number of the merge that made it (-1: none); the
+  // UGV's in ugv_sync_. log_: per UAV, the cells written since (log_count_ of them, past
+  // kLogCells: sync_ = -1).
+  std::vector<int> sync_;
+  int ugv_sync_ = -1;
+  int next_sync_ = 0;
+  std::vector<int> log_;  // [i * kLogCells + k]
+  std::vector<int> log_count_;
   std::vector<uint8_t> cdm_;       // [i * cells + c]
   std::vector<uint8_t> self_cdm_;  // [i * cells + c]
   std::vector<uint8_t> ugv_cdm_;
