@@ -20,6 +20,10 @@ void SharedKnowledge::Resize(int uavs, int cells) {
   sync_.assign(n, -1);
   log_.assign(n * kLogCells, 0);
   log_count_.assign(n, 0);
+  seen_.assign(c, 0);
+  stamp_ = 0;
+  touched_.assign(n * kLogCells, 0);
+  value_.assign(c, 0);
   set_merge_mode(mode_);
 }
 
@@ -75,16 +79,63 @@ void SharedKnowledge::MergeMaps(const int* members, int count, bool with_ugv) {
   }
   uint8_t* ugv = with_ugv ? ugv_cdm_.data() : nullptr;
   if (logged) {
-    // One map before the writes, so the merge is the element-wise max at the written cells.
+    // One map before the writes, so only the logged cells can differ. With the UGV, its map
+    // still holds that map's value there (it writes only through merges and hand-overs, which
+    // end the sharing), so the max of it and the writers' values is the max over the group.
+    if (++stamp_ == 0) {  // wrapped: clear the old marks once
+      std::fill(seen_.begin(), seen_.end(), 0u);
+      stamp_ = 1;
+    }
+    int touched = 0;
     for (int a = 0; a < count; ++a) {
       const auto u = static_cast<size_t>(members[a]);
       const int* log = &log_[u * kLogCells];
+      const uint8_t* row = &cdm_[Row(members[a])];
       for (int k = 0; k < log_count_[u]; ++k) {
         const auto c = static_cast<size_t>(log[k]);
-        uint8_t v = ugv != nullptr ? ugv[c] : 0;
-        for (int b = 0; b < count; ++b) v = std::max(v, cdm_[Row(members[b]) + c]);
-        if (ugv != nullptr) ugv[c] = v;
-        for (int b = 0; b < count; ++b) cdm_[Row(members[b]) + c] = v;
+        if (seen_[c] != stamp_) {
+          seen_[c] = stamp_;
+          touched_[static_cast<size_t>(touched++)] = log[k];
+          value_[c] = ugv != nullptr ? std::max(ugv[c], row[c]) : row[c];
+        } else {
+          value_[c] = std::max(value_[c], row[c]);
+        }
+      }
+    }
+    if (ugv == nullptr) {  // no unwritten copy to read the old value from: read every member
+      for (int t = 0; t < touched; ++t) {
+        const auto c = static_cast<size_t>(touched_[static_cast<size_t>(t)]);
+        for (int b = 0; b < count; ++b) value_[c] = std::max(value_[c], cdm_[Row(members[b]) + c]);
+      }
+      for (int b = 0; b < count; ++b) {
+        uint8_t* row = &cdm_[Row(members[b])];
+        for (int t = 0; t < touched; ++t) {
+          const auto c = static_cast<size_t>(touched_[static_cast<size_t>(t)]);
+          row[c] = value_[c];
+        }
+      }
+    } else {
+      // A cell whose merged value is the UGV's old one differs at most in its writers' rows;
+      // only the others (a new cell covered, an obstacle found) go to every member. (Sensing
+      // only raises a cell's value, so the writers' rows already hold it; they are set anyway,
+      // so that the merge stays exact for any write.)
+      int changed = 0;
+      for (int t = 0; t < touched; ++t) {
+        const int c = touched_[static_cast<size_t>(t)];
+        if (value_[static_cast<size_t>(c)] != ugv[c]) touched_[static_cast<size_t>(changed++)] = c;
+      }
+      for (int a = 0; a < count; ++a) {
+        const auto u = static_cast<size_t>(members[a]);
+        const int* log = &log_[u * kLogCells];
+        uint8_t* row = &cdm_[Row(members[a])];
+        for (int k = 0; k < log_count_[u]; ++k) row[log[k]] = value_[static_cast<size_t>(log[k])];
+      }
+      for (int b = -1; b < count; ++b) {
+        uint8_t* row = b < 0 ? ugv : &cdm_[Row(members[b])];
+        for (int t = 0; t < changed; ++t) {
+          const auto c = static_cast<size_t>(touched_[static_cast<size_t>(t)]);
+          row[c] = value_[c];
+        }
       }
     }
   } else {

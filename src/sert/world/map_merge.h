@@ -94,6 +94,12 @@ class SharedKnowledge {
   int next_sync_ = 0;
   std::vector<int> log_;  // [i * kLogCells + k]
   std::vector<int> log_count_;
+  // The logged merge's scratch: the cells it merges (each once: seen_[c] == stamp_) and their
+  // merged values.
+  std::vector<uint32_t> seen_;
+  uint32_t stamp_ = 0;
+  std::vector<int> touched_;
+  std::vector<uint8_t> value_;
   std::vector<uint8_t> cdm_;       // [i * cells + c]
   std::vector<uint8_t> self_cdm_;  // [i * cells + c]
   std::vector<uint8_t> ugv_cdm_;
