@@ -34,7 +34,7 @@ endfunction()
 sert_test_suite(core unit DEPS sert_core)
 sert_test_suite(world unit DEPS sert_world)
 sert_test_suite(planners unit DEPS sert_planners)
-sert_test_suite(nn unit DEPS sert_nn sert_planners)
+sert_test_suite(nn unit DEPS sert_nn sert_planners sert_train)  # train: the lookahead's no-allocation test
 sert_test_suite(replay unit DEPS sert_replay)
 sert_test_suite(agents unit DEPS sert_agents)
 sert_test_suite(fault unit DEPS sert_train)

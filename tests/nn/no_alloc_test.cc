@@ -17,10 +17,15 @@
 #include "sert/nn/loss.h"
 #include "sert/nn/mixers.h"
 #include "sert/nn/mlp.h"
+#include "sert/fault/fault_tolerant_policy.h"
+#include "sert/fault/learned_lookahead.h"
+#include "sert/planners/greedy.h"
 #include "sert/planners/greedy_rollout.h"
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
 #include "sert/world/presets.h"
+#include "sert/train/evaluate.h"
+#include "sert/train/trainer.h"
 #include "sert/world/world.h"
 #include "test_util.h"
 
@@ -203,6 +208,66 @@ TEST(NoAllocation, RolloutPlannerStep) {
     }
     env.Step();
     planner.EndStep(env);
+  }
+  EXPECT_GE(counted, 20);
+}
+
+TEST(NoAllocation, EnvStepWithTheLoggedMerge) {
+  // 70 x 70 cells (over MergeMode::kAuto's threshold), 16 UAVs flying greedy moves.
+  SERT_SKIP_WHERE_THE_SANITIZER_OWNS_MALLOC();
+  world::ScenarioConfig cfg = world::PresetScenario("paper-large");
+  cfg.area.width_m = cfg.area.height_m = 70 * cfg.area.cell_m;
+  cfg.fleet.uavs = 16;
+  cfg.fleet.endurance_s = 100000;
+  world::Env env(world::World::Make(cfg));
+  planners::GreedyPolicy greedy;
+  env.Reset(planners::EpisodeSeed(1, 0));
+  greedy.BeginEpisode(env, 1);
+  std::vector<world::Move> moves(16);
+  int counted = 0;
+  for (int step = 0; step < 40 && !env.done(); ++step) {
+    for (int i = 0; i < env.num_uavs(); ++i) moves[static_cast<size_t>(i)] = greedy.Act(env, i);
+    auto advance = [&] {
+      for (int i = 0; i < env.num_uavs(); ++i) env.Choose(i, moves[static_cast<size_t>(i)]);
+      env.Step();
+    };
+    if (step < 2) {
+      advance();
+    } else {
+      EXPECT_EQ(AllocationsDuring(advance), 0) << "step " << step;
+      ++counted;
+    }
+    greedy.EndStep(env);
+  }
+  EXPECT_GE(counted, 30);
+}
+
+TEST(NoAllocation, LookaheadStep) {
+  // The UGV's lookahead over models/paper-large (fault/learned_lookahead.h), to the end.
+  SERT_SKIP_WHERE_THE_SANITIZER_OWNS_MALLOC();
+  const auto world = world::World::Make(world::PresetScenario("paper-large"));
+  const std::string run = SERT_SOURCE_DIR "/models/paper-large";
+  auto learner = train::LoadTrainedLearner(run, train::ReadRunConfig(run), *world);
+  fault::FaultTolerantPolicy network(learner, {}, fault::ExecutionMode::kStale, "sert-dqn");
+  fault::LookaheadPolicy lookahead(network, fault::LookaheadPolicy::kMaxHorizon);
+  world::Env env(world);
+  env.Reset(planners::EpisodeSeed(1, 0));
+  lookahead.BeginEpisode(env, 0);
+  auto choose = [&] {
+    for (int i = 0; i < env.num_uavs(); ++i) {
+      if (env.alive(i)) env.Choose(i, lookahead.Act(env, i));
+    }
+  };
+  int counted = 0;
+  for (int step = 0; step < 30 && !env.done(); ++step) {
+    if (step < 2) {
+      choose();
+    } else {
+      EXPECT_EQ(AllocationsDuring(choose), 0) << "step " << step;
+      ++counted;
+    }
+    env.Step();
+    lookahead.EndStep(env);
   }
   EXPECT_GE(counted, 20);
 }
