@@ -39,7 +39,7 @@ void LookaheadPolicy::BeginEpisode(const Env& env, uint64_t seed) {
   inner_.BeginEpisode(env, seed);
   overrides_ = 0;
   decided_step_ = -1;
-  choice_.fill(world::kNoPos);
+  choice_.fill(-1);
 }
 
 bool LookaheadPolicy::Blocked(Pos p) const {
@@ -122,34 +122,24 @@ void LookaheadPolicy::PolicyStep(const State& s, int step, const std::vector<Pos
 
 void LookaheadPolicy::Resolve(State& s, const std::vector<Pos>& targets, Cost& c) {
   const size_t n = s.pos.size();
-  stays_.assign(n, 0);
-  auto inside = [&](Pos p) { return p.row >= 0 && p.row < rows_ && p.col >= 0 && p.col < cols_; };
+  if (flying_.size() != n) joint_.Resize(static_cast<int>(n));
+  flying_.resize(n);
+  joint_.Clear();
   for (size_t j = 0; j < n; ++j) {
-    if (!s.pos[j].Valid()) continue;
+    flying_[j] = s.pos[j].Valid() ? 1 : 0;
+    if (!flying_[j]) continue;
     const Pos t = targets[j];
-    if (!inside(t) || s.cdm[static_cast<size_t>(t.row * cols_ + t.col)] == kObstacle) stays_[j] = 1;
-    for (size_t k = j + 1; k < n; ++k) {
-      if (!s.pos[k].Valid()) continue;
-      const bool same = targets[k] == t;
-      const bool swap = targets[k] == s.pos[j] && t == s.pos[k];
-      if (same || swap) stays_[j] = stays_[k] = 1;
+    const bool inside = t.row >= 0 && t.row < rows_ && t.col >= 0 && t.col < cols_;
+    if (inside) {
+      joint_.Choose(static_cast<int>(j), t);
+    } else {
+      joint_.ChooseOffGrid(static_cast<int>(j), s.pos[j]);
     }
   }
-  // A move onto the cell of a UAV that stays is blocked too, to a fixed point.
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (size_t j = 0; j < n; ++j) {
-      if (!s.pos[j].Valid() || stays_[j]) continue;
-      for (size_t k = 0; k < n; ++k) {
-        if (k == j || !s.pos[k].Valid() || !stays_[k] || s.pos[k] != targets[j]) continue;
-        stays_[j] = 1;
-        changed = true;
-        break;
-      }
-    }
-  }
+  // The environment's rules, with the model's known obstacles as the obstacles.
+  joint_.Resolve(s.cdm.data(), kObstacle, cols_, flying_, s.pos);
   for (size_t j = 0; j < n; ++j) {
-    if (!s.pos[j].Valid() || stays_[j]) continue;
+    if (!flying_[j] || joint_.blocked(static_cast<int>(j))) continue;
     s.pos[j] = targets[j];
     uint8_t& cell = s.cdm[static_cast<size_t>(targets[j].row * cols_ + targets[j].col)];
     if (cell == kCovered) {
@@ -193,7 +183,7 @@ LookaheadPolicy::Cost LookaheadPolicy::Simulate(const std::vector<Pos>& forced) 
 
 void LookaheadPolicy::Decide(const Env& env) {
   decided_step_ = env.step();
-  choice_.fill(world::kNoPos);
+  choice_.fill(-1);
   for (auto& row : costs_) {
     for (Cost& c : row) c.steps = -1;
   }
@@ -245,7 +235,7 @@ void LookaheadPolicy::Decide(const Env& env) {
       }
     }
     if (best < 0) continue;
-    choice_[u] = best_cell;
+    choice_[u] = best;
     forced_[u] = best_cell;
     joint = best_cost;
   }
@@ -257,16 +247,10 @@ world::Move LookaheadPolicy::Act(const Env& env, int uav) {
   const world::Move own = inner_.Act(env, uav);
   if (!env.UgvHears(uav)) return own;
   if (env.step() != decided_step_) Decide(env);
-  const Pos chosen = choice_[static_cast<size_t>(uav)];
-  if (!chosen.Valid()) return own;
-  world::Move move = own;
-  bool found = false;
-  for (int m = 0; m < world::kNumMoves && !found; ++m) {
-    if (world::Apply(env.pos(uav), static_cast<world::Move>(m)) != chosen) continue;
-    move = static_cast<world::Move>(m);
-    found = true;
-  }
-  if (!found || move == own) return own;
+  const int chosen = choice_[static_cast<size_t>(uav)];
+  if (chosen < 0) return own;
+  const auto move = static_cast<world::Move>(chosen);
+  if (move == own) return own;
   // Only a move the network's own mask allows on the UAV's real view.
   const uint8_t mask = inner_.ActionMaskOf(env, uav);
   if (!(mask & (1u << static_cast<int>(move)))) return own;

@@ -39,6 +39,7 @@
 #include "sert/agents/learner.h"
 #include "sert/fault/fault_tolerant_policy.h"
 #include "sert/planners/greedy_rollout.h"
+#include "sert/world/moves_and_collisions.h"
 #include "sert/world/observation.h"
 #include "sert/world/policy.h"
 
@@ -116,13 +117,14 @@ class LookaheadPolicy final : public world::Policy, public planners::MoveCosts {
 
   // Scratch, kept so that a step allocates nothing.
   std::vector<world::Pos> none_, forced_, trial_, targets_, base_;
-  std::vector<uint8_t> stays_;
+  world::JointMove joint_;        // the simulated step's resolution
+  std::vector<uint8_t> flying_;  // per UAV: in the model
   world::LocalScratch scratch_;
   planners::GreedyRolloutPolicy completion_;
   planners::GreedyRolloutPolicy::State completion_state_;
   std::vector<uint8_t> blocked_;
   std::vector<int> no_force_;
-  std::array<world::Pos, world::kMaxUavs> choice_{};  // per UAV: the lookahead's target
+  std::array<int, world::kMaxUavs> choice_{};  // per UAV: the lookahead's move (-1: none)
   Cost base_cost_, joint_cost_;
   std::array<std::array<Cost, 4>, world::kMaxUavs> costs_{};
 };

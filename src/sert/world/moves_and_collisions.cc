@@ -40,8 +40,8 @@ void JointMove::Clear() {
   std::fill(pending_.begin(), pending_.end(), kNoPos);
 }
 
-void JointMove::Resolve(const GridMap& truth, const std::vector<uint8_t>& alive,
-                        const std::vector<Pos>& pos) {
+void JointMove::Resolve(const uint8_t* cells, uint8_t blocked, int cols,
+                        const std::vector<uint8_t>& alive, const std::vector<Pos>& pos) {
   const int n = static_cast<int>(alive.size());
   // Targets of alive UAVs; failed UAVs are out of the airspace.
   for (int i = 0; i < n; ++i) {
@@ -49,7 +49,9 @@ void JointMove::Resolve(const GridMap& truth, const std::vector<uint8_t>& alive,
     blocked_[u] = 0;
     if (alive[u] == 0) continue;
     target_[u] = pending_[u];
-    if (off_grid_[u] != 0 || truth.Blocked(target_[u])) blocked_[u] = 1;
+    if (off_grid_[u] != 0 || cells[target_[u].row * cols + target_[u].col] == blocked) {
+      blocked_[u] = 1;
+    }
   }
   // Same target or swap: both blocked.
   for (int i = 0; i < n; ++i) {

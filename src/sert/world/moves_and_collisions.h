@@ -49,6 +49,12 @@ class JointMove {
 
   // Resolves the chosen moves of the alive UAVs at `pos` on the ground truth `truth`.
   void Resolve(const GridMap& truth, const std::vector<uint8_t>& alive,
+               const std::vector<Pos>& pos) {
+    Resolve(truth.blocked().data(), 1, truth.cols(), alive, pos);
+  }
+  // The same on a map of `cols` columns whose cells equal to `blocked` block a move (a model's
+  // map of Cell values: fault/learned_lookahead.h).
+  void Resolve(const uint8_t* cells, uint8_t blocked, int cols, const std::vector<uint8_t>& alive,
                const std::vector<Pos>& pos);
   bool blocked(int uav) const { return blocked_[static_cast<size_t>(uav)] != 0; }
   Pos target(int uav) const { return target_[static_cast<size_t>(uav)]; }
