@@ -187,15 +187,14 @@ TEST(NoAllocation, MixersForwardBackward) {
 // The rollout planner labels every UAV-step of a strong-dagger training (learner.expert_labels),
 // so its step is part of the hot loop: after the first step has sized its scratch, a step's
 // lookahead (Decide, on the first UAV's Act) and every UAV's move allocate nothing.
-TEST(NoAllocation, RolloutPlannerStep) {
-  SERT_SKIP_WHERE_THE_SANITIZER_OWNS_MALLOC();
-  world::Env env(world::World::Make(world::PresetScenario("paper-large")));
-  planners::GreedyRolloutPolicy planner;
+// Every alive UAV's move from `policy` allocates nothing, counted from the third step of an
+// episode of `env` on 20 steps or more.
+void PolicyStepsAllocateNothing(world::Env& env, world::Policy& policy) {
   env.Reset(planners::EpisodeSeed(1, 0));
-  planner.BeginEpisode(env, planners::PolicySeed(planners::EpisodeSeed(1, 0)));
+  policy.BeginEpisode(env, planners::PolicySeed(planners::EpisodeSeed(1, 0)));
   auto choose = [&] {
     for (int i = 0; i < env.num_uavs(); ++i) {
-      if (env.alive(i)) env.Choose(i, planner.Act(env, i));
+      if (env.alive(i)) env.Choose(i, policy.Act(env, i));
     }
   };
   int counted = 0;
@@ -203,13 +202,20 @@ TEST(NoAllocation, RolloutPlannerStep) {
     if (step < 2) {
       choose();
     } else {
-      EXPECT_EQ(AllocationsDuring(choose), 0) << "step " << step;
+      EXPECT_EQ(AllocationsDuring(choose), 0) << policy.Name() << " step " << step;
       ++counted;
     }
     env.Step();
-    planner.EndStep(env);
+    policy.EndStep(env);
   }
   EXPECT_GE(counted, 20);
+}
+
+TEST(NoAllocation, RolloutPlannerStep) {
+  SERT_SKIP_WHERE_THE_SANITIZER_OWNS_MALLOC();
+  world::Env env(world::World::Make(world::PresetScenario("paper-large")));
+  planners::GreedyRolloutPolicy planner;
+  PolicyStepsAllocateNothing(env, planner);
 }
 
 TEST(NoAllocation, EnvStepWithTheLoggedMerge) {
@@ -251,25 +257,7 @@ TEST(NoAllocation, LookaheadStep) {
   fault::FaultTolerantPolicy network(learner, {}, fault::ExecutionMode::kStale, "sert-dqn");
   fault::LookaheadPolicy lookahead(network, fault::LookaheadPolicy::kMaxHorizon);
   world::Env env(world);
-  env.Reset(planners::EpisodeSeed(1, 0));
-  lookahead.BeginEpisode(env, 0);
-  auto choose = [&] {
-    for (int i = 0; i < env.num_uavs(); ++i) {
-      if (env.alive(i)) env.Choose(i, lookahead.Act(env, i));
-    }
-  };
-  int counted = 0;
-  for (int step = 0; step < 30 && !env.done(); ++step) {
-    if (step < 2) {
-      choose();
-    } else {
-      EXPECT_EQ(AllocationsDuring(choose), 0) << "step " << step;
-      ++counted;
-    }
-    env.Step();
-    lookahead.EndStep(env);
-  }
-  EXPECT_GE(counted, 20);
+  PolicyStepsAllocateNothing(env, lookahead);
 }
 
 }  // namespace
