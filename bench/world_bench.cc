@@ -12,10 +12,12 @@
 
 #include <bit>
 #include <memory>
+#include <string>
 #include <string_view>
 #include <vector>
 
 #include "sert/core/rng.h"
+#include "sert/planners/planner.h"
 #include "sert/world/env.h"
 #include "sert/world/observation.h"
 #include "sert/world/presets.h"
@@ -35,6 +37,18 @@ std::shared_ptr<const sert::world::World> PresetWorld(const char* name) {
     cfg.map.obstacles = 0;
     cfg.fleet.uavs = 32;
     cfg.fleet.endurance_s = 40000;
+    return sert::world::World::Make(cfg);
+  }
+  const std::string_view n(name);
+  if (n.starts_with("rooms-")) {
+    // "rooms-S": an S x S grid of generated rooms (density 0.2) with 32 UAVs.
+    const int side = std::stoi(std::string(n.substr(6)));
+    sert::world::ScenarioConfig cfg = sert::world::PresetScenario("paper-large");
+    cfg.area.width_m = cfg.area.height_m = side * cfg.area.cell_m;
+    cfg.map.obstacles = 0;
+    cfg.map.generator = "rooms";
+    cfg.fleet.uavs = 32;
+    cfg.fleet.endurance_s = 1e6;
     return sert::world::World::Make(cfg);
   }
   return sert::world::World::Make(sert::world::PresetScenario(name));
@@ -141,6 +155,69 @@ void BM_EncodeLocalWindow(benchmark::State& state, const char* preset) {
   EncodeLocalIn(state, preset, sert::world::ObsFrame::kWindow);
 }
 
+// One local observation in the window frame, averaged over the UAVs and steps of a whole
+// mission flown by greedy: every 8th step, every alive UAV's view is kept (its CDM copied, one
+// copy per Env::map_id as the Env holds one map per group), then the timed loop encodes the
+// kept views in turn, in the order they were made. Late in a mission the cells left are far
+// from most UAVs, which the mid-episode state of BM_EncodeLocalWindow does not show.
+void BM_EncodeWindowMission(benchmark::State& state, const char* preset) {
+  auto world = PresetWorld(preset);
+  Env env(world);
+  env.Reset(7);
+  auto greedy = sert::planners::MakePlanner("greedy", *world);
+  greedy->BeginEpisode(env, 7);
+  struct Kept {
+    size_t map = 0;  // into maps
+    std::vector<sert::world::Pos> others, targets;
+    sert::world::LocalView view;
+  };
+  std::vector<Kept> kept;
+  std::vector<std::vector<uint8_t>> maps;
+  std::vector<int64_t> map_ids;
+  const sert::world::ObsSpec frame = sert::world::ObsFrame::kWindow;
+  sert::world::LocalScratch scratch;
+  for (int step = 0; !env.done(); ++step) {
+    for (int i = 0; i < env.num_uavs(); ++i) {
+      if (!env.alive(i)) continue;
+      if (step % 8 == 0) {
+        const auto v = sert::world::MakeLocalView(env, i, sert::world::ObsKind::kLocal, scratch,
+                                                  frame);
+        Kept k;
+        if (v.map_id < 0 || map_ids.empty() || map_ids.back() != v.map_id) {
+          maps.emplace_back(v.cdm, v.cdm + v.rows * v.cols);
+          map_ids.push_back(v.map_id);
+        }
+        k.map = maps.size() - 1;
+        k.others.assign(v.others, v.others + v.num_others);
+        k.targets.assign(v.targets, v.targets + v.num_targets);
+        k.view = v;
+        kept.push_back(std::move(k));
+      }
+      env.Choose(i, greedy->Act(env, i));
+    }
+    env.Step();
+    greedy->EndStep(env);
+  }
+  for (Kept& k : kept) {
+    k.view.cdm = maps[k.map].data();
+    k.view.map_id_cdm = k.view.cdm;
+    k.view.others = k.others.data();
+    k.view.targets = k.targets.data();
+    k.view.target_from = nullptr;
+  }
+  std::vector<float> obs(
+      static_cast<size_t>(sert::world::LocalObsSize(world->rows(), world->cols(), frame)));
+  size_t next = 0;
+  for (auto _ : state) {
+    sert::world::EncodeLocal(kept[next].view, obs.data());
+    next = next + 1 == kept.size() ? 0 : next + 1;
+    benchmark::DoNotOptimize(obs.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["views"] = static_cast<double>(kept.size());
+  state.counters["maps"] = static_cast<double>(maps.size());
+}
+
 // The UGV's global state, for reference (QMIX / SERT-DQN's intermediate network input).
 void BM_EncodeGlobal(benchmark::State& state, const char* preset) {
   auto world = PresetWorld(preset);
@@ -169,6 +246,12 @@ BENCHMARK_CAPTURE(BM_EncodeLocalWindow, 15x15, "paper-large");
 BENCHMARK_CAPTURE(BM_EnvStep, ar0205sr_220x220_32uav, "ar0205sr-32");
 BENCHMARK_CAPTURE(BM_EnvStepFullMerge, ar0205sr_220x220_32uav, "ar0205sr-32");
 BENCHMARK_CAPTURE(BM_EncodeLocalWindow, ar0205sr_220x220_32uav, "ar0205sr-32");
+BENCHMARK_CAPTURE(BM_EncodeWindowMission, 15x15, "paper-large");
+BENCHMARK_CAPTURE(BM_EncodeWindowMission, rooms_64x64_32uav, "rooms-64");
+BENCHMARK_CAPTURE(BM_EncodeWindowMission, ar0205sr_220x220_32uav, "ar0205sr-32");
+BENCHMARK_CAPTURE(BM_EncodeLocalWindow, rooms_32x32_32uav, "rooms-32");
+BENCHMARK_CAPTURE(BM_EncodeLocalWindow, rooms_64x64_32uav, "rooms-64");
+BENCHMARK_CAPTURE(BM_EncodeLocalWindow, rooms_128x128_32uav, "rooms-128");
 BENCHMARK_CAPTURE(BM_EncodeGlobal, 5x5_2uav, "paper-small");
 BENCHMARK_CAPTURE(BM_EncodeGlobal, 15x15_5uav, "paper-large");
 

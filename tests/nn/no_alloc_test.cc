@@ -23,6 +23,7 @@
 #include "sert/planners/greedy_rollout.h"
 #include "sert/planners/rollout.h"
 #include "sert/world/env.h"
+#include "sert/world/observation.h"
 #include "sert/world/presets.h"
 #include "sert/train/evaluate.h"
 #include "sert/train/trainer.h"
@@ -243,6 +244,42 @@ TEST(NoAllocation, EnvStepWithTheLoggedMerge) {
       EXPECT_EQ(AllocationsDuring(advance), 0) << "step " << step;
       ++counted;
     }
+    greedy.EndStep(env);
+  }
+  EXPECT_GE(counted, 30);
+}
+
+TEST(NoAllocation, WindowObservationOnACroppedGrid) {
+  // 96 x 96 cells (over kWindowWholeSide: searched on a crop, seeded from the block guide),
+  // 16 UAVs flying greedy moves, every UAV's window observation encoded each step.
+  SERT_SKIP_WHERE_THE_SANITIZER_OWNS_MALLOC();
+  world::ScenarioConfig cfg = world::PresetScenario("paper-large");
+  cfg.area.width_m = cfg.area.height_m = 96 * cfg.area.cell_m;
+  cfg.fleet.uavs = 16;
+  cfg.fleet.endurance_s = 100000;
+  world::Env env(world::World::Make(cfg));
+  planners::GreedyPolicy greedy;
+  env.Reset(planners::EpisodeSeed(1, 0));
+  greedy.BeginEpisode(env, 1);
+  const world::ObsSpec frame = world::ObsFrame::kWindow;
+  std::vector<float> obs(static_cast<size_t>(world::LocalObsSize(env.rows(), env.cols(), frame)));
+  world::LocalScratch scratch;
+  int counted = 0;
+  for (int step = 0; step < 40 && !env.done(); ++step) {
+    auto encode = [&] {
+      for (int i = 0; i < env.num_uavs(); ++i) {
+        world::EncodeLocal(world::MakeLocalView(env, i, world::ObsKind::kLocal, scratch, frame),
+                           obs.data());
+      }
+    };
+    if (step < 2) {
+      encode();
+    } else {
+      EXPECT_EQ(AllocationsDuring(encode), 0) << "step " << step;
+      ++counted;
+    }
+    for (int i = 0; i < env.num_uavs(); ++i) env.Choose(i, greedy.Act(env, i));
+    env.Step();
     greedy.EndStep(env);
   }
   EXPECT_GE(counted, 30);

@@ -108,6 +108,8 @@ class Env {
   const uint8_t* cdm(int uav) const { return maps_.cdm(uav); }
   // What UAV i gathered itself, never merged (the MADQN observation).
   const uint8_t* self_cdm(int uav) const { return maps_.self_cdm(uav); }
+  // A number for the contents of cdm(uav), or -1 (SharedKnowledge::map_id).
+  int64_t map_id(int uav) const { return maps_.map_id(uav); }
   // The UGV's merged CDM (the global state's map).
   const uint8_t* ugv_cdm() const { return maps_.ugv_cdm(); }
   // Where UAV i believes UAV j is (kNoPos if j failed); i's own entry is its true position.

@@ -122,13 +122,60 @@ class BitRowsBfs {
   // the search stops one layer after that cell is reached, which leaves exact distances at
   // it and its four neighbours (a neighbour is at most one layer further) and may leave
   // kUnreached beyond.
-  void Run(std::span<const int> sources, int* dist, int stop_near = -1);
+  void Run(std::span<const int> sources, int* dist, int stop_near = -1) {
+    Run(sources, {}, dist, stop_near);
+  }
+  // A source entering the search at a distance of its own.
+  struct Seed {
+    int cell = 0;
+    int dist = 0;
+  };
+  // As Run, with `seeds` too (sorted by dist, each >= 0): the distances are those from a
+  // virtual cell at distance 0 that reaches each seed's cell in seed.dist steps.
+  void Run(std::span<const int> sources, std::span<const Seed> seeds, int* dist,
+           int stop_near = -1);
+
+  // The same from words: row r's passable cells (SetGridRows) or sources (RunRows) are the
+  // set bits of word r, one per row (bits at or past cols are ignored).
+  void SetGridRows(int rows, int cols, const uint64_t* passable);
+  void RunRows(const uint64_t* sources, std::span<const Seed> seeds, int* dist,
+               int stop_near = -1);
+  // A rectangle of cells whose distances alone are wanted: rows [row0, row1], the columns of
+  // the bits of `cols`.
+  struct Window {
+    int row0 = 0;
+    int row1 = -1;
+    uint64_t cols = 0;
+  };
+  // As RunRows, writing dist only inside `window` (elsewhere dist is left as it was) and
+  // stopping once every passable cell of it is reached.
+  void RunRowsIn(const uint64_t* sources, std::span<const Seed> seeds, int* dist,
+                 const Window& window);
+
+  // Two searches at once: the rivals' from `rival_sources` over every passable cell, and the
+  // own from `own_sources` over the cells no rival reaches in fewer steps (a tie goes to own).
+  // A shortest path to a cell at least as near the own sources as the rivals passes only such
+  // cells, so the own search reaches exactly those cells (and any no rival reaches), at their
+  // true distances. After it, owned[r] holds the cells the own search reached and
+  // rival_seen[r] those the rivals did; own_dist and rival_dist their distances inside
+  // `window` (kUnreached there where not reached; left as they were outside).
+  void Contest(const uint64_t* own_sources, const uint64_t* rival_sources, const Window& window,
+               int* own_dist, int* rival_dist, uint64_t* owned, uint64_t* rival_seen);
 
  private:
+  void Resize(int rows, int cols);
+  template <bool kInWindow>
+  void Search(const uint64_t* sources, std::span<const Seed> seeds, int* dist, int stop_near,
+              const Window& window);
+
   int rows_ = 0;
   int cols_ = 0;
-  std::vector<uint64_t> passable_, seen_, front_, next_;  // one word per row
+  std::vector<uint64_t> passable_, seen_, front_, next_, sources_;  // one word per row
+  std::vector<uint64_t> rival_front_, rival_next_;                   // Contest's rivals
 };
+
+// Bit k set where row[k] == value, for k < n <= 64.
+uint64_t EqualBits(const uint8_t* row, int n, uint8_t value);
 
 // Predicate for searches on a map: a step into any free cell.
 inline auto FreeCells(const GridMap& map) {
@@ -189,12 +236,7 @@ void GridBfs::Search(std::span<const Source> sources, Passable&& passable, Expan
 
 template <class Passable>
 void BitRowsBfs::SetGrid(int rows, int cols, Passable&& passable) {
-  SERT_CHECK(cols >= 1 && cols <= kMaxCols && rows >= 1);
-  rows_ = rows;
-  cols_ = cols;
-  if (static_cast<int>(passable_.size()) < rows) {
-    for (auto* v : {&passable_, &seen_, &front_, &next_}) v->resize(static_cast<size_t>(rows));
-  }
+  Resize(rows, cols);
   for (int r = 0; r < rows; ++r) {
     uint64_t bits = 0;
     for (int k = 0; k < cols; ++k) bits |= static_cast<uint64_t>(passable(r * cols + k)) << k;

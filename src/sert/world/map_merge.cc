@@ -33,6 +33,11 @@ void SharedKnowledge::set_merge_mode(MergeMode mode) {
   Unsync();
 }
 
+int64_t SharedKnowledge::NextSync() {
+  static std::atomic<int64_t> next{0};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
 void SharedKnowledge::Unsync() {
   std::fill(sync_.begin(), sync_.end(), -1);
   std::fill(log_count_.begin(), log_count_.end(), 0);
@@ -69,7 +74,7 @@ void SharedKnowledge::SenseObstacle(int uav, int cell, uint8_t* pred_flags) {
 
 void SharedKnowledge::MergeMaps(const int* members, int count, bool with_ugv) {
   const auto cells = static_cast<size_t>(cells_);
-  const int held = with_ugv ? ugv_sync_ : sync_[static_cast<size_t>(members[0])];
+  const int64_t held = with_ugv ? ugv_sync_ : sync_[static_cast<size_t>(members[0])];
   bool logged = logging_ && held >= 0;
   for (int k = 0; k < count && logged; ++k) logged = sync_[static_cast<size_t>(members[k])] == held;
   if (logged) {  // nobody outside the group may hold that map
@@ -151,7 +156,8 @@ void SharedKnowledge::MergeMaps(const int* members, int count, bool with_ugv) {
       if (dst != merged) std::copy(merged, merged + cells, dst);
     }
   }
-  const int now = logged ? held : logging_ ? next_sync_++ : -1;
+  // A new number even for a logged merge: the number names the contents (map_id).
+  const int64_t now = logging_ ? NextSync() : -1;
   for (int k = 0; k < count; ++k) {
     sync_[static_cast<size_t>(members[k])] = now;
     log_count_[static_cast<size_t>(members[k])] = 0;

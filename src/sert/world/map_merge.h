@@ -17,6 +17,7 @@
 // merge whole maps unless told otherwise.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -47,6 +48,13 @@ class SharedKnowledge {
   // UAV `uav` flew into the obstacle at cell `cell` (sensing.h SenseObstacle).
   void SenseObstacle(int uav, int cell, uint8_t* pred_flags);
   void set_merge_mode(MergeMode mode);
+  // A number for the contents of UAV `uav`'s CDM, or -1: two UAVs' CDMs with one number >= 0
+  // are equal, in this process, while neither is written (the members of a group after a
+  // logged merge share one). Lets a reader of several maps reuse what it derived from one.
+  int64_t map_id(int uav) const {
+    const auto u = static_cast<size_t>(uav);
+    return logging_ && sync_[u] >= 0 && log_count_[u] == 0 ? sync_[u] : -1;
+  }
 
   // One exchange among the groups of `links`, the UAVs at `pos` (alive = 0: gone).
   void Exchange(const RadioLinks& links, const std::vector<uint8_t>& alive,
@@ -86,12 +94,12 @@ class SharedKnowledge {
   int cells_ = 0;
   MergeMode mode_ = MergeMode::kAuto;
   bool logging_ = false;  // whether this grid's exchanges merge logged cells
-  // sync_[i]: the map UAV i holds, by the number of the merge that made it (-1: none); the
-  // UGV's in ugv_sync_. log_: per UAV, the cells written since (log_count_ of them, past
-  // kLogCells: sync_ = -1).
-  std::vector<int> sync_;
-  int ugv_sync_ = -1;
-  int next_sync_ = 0;
+  // sync_[i]: the map UAV i holds, by the number of the merge that made it (-1: none), a
+  // number no other merge of the process gives (NextSync); the UGV's in ugv_sync_. log_: per
+  // UAV, the cells written since (log_count_ of them, past kLogCells: sync_ = -1).
+  static int64_t NextSync();
+  std::vector<int64_t> sync_;
+  int64_t ugv_sync_ = -1;
   std::vector<int> log_;  // [i * kLogCells + k]
   std::vector<int> log_count_;
   // The logged merge's scratch: the cells it merges (each once: seen_[c] == stamp_) and their

@@ -37,6 +37,10 @@ LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scr
   v.connected = env.connected(uav);
   // MADQN (kLocalOnly) reads what the UAV gathered itself; the others see the merged CDM.
   v.cdm = kind == ObsKind::kLocal ? env.cdm(uav) : env.self_cdm(uav);
+  if (kind == ObsKind::kLocal) {
+    v.map_id = env.map_id(uav);
+    v.map_id_cdm = v.cdm;
+  }
   SeeOthers(env, ObserverOf(kind), uav, scratch, v);
   return v;
 }

@@ -68,6 +68,13 @@ inline constexpr int kWindowPlanes = 7;
 inline constexpr int kCoarsePlanes = 3;
 inline constexpr int kWindowScalars = 10;
 inline constexpr float kFrontierScale = 32.0f;  // frontier distance in cells that reads as 0
+// Grids up to kWindowWholeSide cells a side are searched whole; on larger ones the window
+// frame's searches run on a crop of kWindowCropSide cells a side (or what the frame's windows
+// need) centred on the UAV, with the cells left beyond it estimated by a guide of
+// kGuideBlock-cell blocks (window_observation.cc).
+inline constexpr int kWindowWholeSide = 64;
+inline constexpr int kWindowCropSide = 32;
+inline constexpr int kGuideBlock = 8;
 
 inline int LocalPlaneCells(int rows, int cols, ObsFrame frame) {
   return frame == ObsFrame::kAbsolute ? rows * cols : (2 * rows - 1) * (2 * cols - 1);
@@ -96,6 +103,10 @@ struct LocalView {
   float endurance_left = 1;
   bool connected = true;
   ObsSpec frame;
+  // Env::map_id of the CDM at `map_id_cdm`: an encoder may reuse what it derived from another
+  // view with the same id, where cdm == map_id_cdm (a view whose cdm is replaced keeps none).
+  int64_t map_id = -1;
+  const uint8_t* map_id_cdm = nullptr;
 };
 
 struct GlobalView {
@@ -132,7 +143,11 @@ GlobalView MakeGlobalView(const Env& env, Pos* positions);
 void EncodeLocal(const LocalView& view, float* out);
 
 // The window frame's part of EncodeLocal (window_observation.cc): view.frame is kWindow.
+// On grids over kWindowWholeSide a side its searches run on a crop around the UAV.
 void EncodeWindow(const LocalView& view, float* out);
+// The same with the searches over the whole grid at any size: the reference the crop is
+// checked against (slower on large grids).
+void EncodeWindowWholeGrid(const LocalView& view, float* out);
 
 // Shortest-path distance (4-neighbour, through cells not known to be obstacles) from every
 // cell to the nearest cell not known to be covered, in `cdm`'s knowledge; -1 where none is
