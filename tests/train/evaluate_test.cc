@@ -108,6 +108,38 @@ TEST(EvaluateTest, ARunWithoutAModelIsAnInputErrorNamingTheFile) {
   }
 }
 
+TEST(EvaluateTest, AnIndexFreeWindowModelFliesAGridAndFleetItNeverSaw) {
+  // Trained on 4 x 4 with 2 UAVs; flown on 70 x 70 with 20: the learner is built for acting
+  // (no mixer: it would read the whole grid) and every UAV moves legally.
+  TempDir tmp;
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.train.episodes = 2;
+  cfg.learner.observation = "window";
+  cfg.learner.shared_network = true;
+  cfg.learner.uav_id_input = false;
+  const std::string run = tmp.Sub("run");
+  Train(cfg, "", run, Quiet());
+  const RunConfig back = ReadRunConfig(run);
+  world::ScenarioConfig large = back.scenario;
+  large.area.width_m = large.area.height_m = 70 * large.area.cell_m;
+  large.fleet.uavs = 20;
+  const auto world = world::World::Make(large);
+  const auto learner = LoadTrainedLearner(run, back, *world);
+  EXPECT_FALSE(learner->MixerTrained());
+  LearnedPolicy policy(learner, "sert-dqn");
+  world::Env env(world);
+  env.Reset(3);
+  for (int step = 0; step < 5 && !env.done(); ++step) {
+    for (int i = 0; i < env.num_uavs(); ++i) {
+      if (!env.alive(i)) continue;
+      const world::Move m = policy.Act(env, i);
+      EXPECT_NE(env.LegalMask(i) >> static_cast<int>(m) & 1, 0) << "UAV " << i;
+      env.Choose(i, m);
+    }
+    env.Step();
+  }
+}
+
 TEST(EvaluateTest, AnotherGridOrFleetIsAnInputErrorNamingTheModel) {
   TempDir tmp;
   RunConfig cfg = TinyRun("sert-dqn");

@@ -213,6 +213,23 @@ TEST(MemoryEstimate, SizesInsideTheirRangesThatCannotFitAreRefusedUpFront) {
   EXPECT_GT(MachineMemoryBytes(), 0.0);
 }
 
+TEST(MemoryEstimate, ALearnerForActingOnAnotherSizeLeavesTheMixerOut) {
+  // A window model of 15 x 15 flown on a 220 x 220 grid with 32 UAVs: the mixer, whose input is
+  // the whole grid, is most of the estimate; built for acting, the learner has none.
+  RunConfig cfg = PresetRunConfig("paper-large", "dqfd-rollout");
+  cfg.scenario.area.width_m = cfg.scenario.area.height_m = 220 * cfg.scenario.area.cell_m;
+  cfg.scenario.fleet.uavs = 32;
+  cfg.learner.uav_id_input = false;
+  const auto world = world::World::Make(cfg.scenario);
+  const MemoryEstimate train = EstimateMemory(cfg, *world, false);
+  const MemoryEstimate act = EstimateMemory(cfg, *world, false, /*with_mixer=*/false);
+  EXPECT_GT(train.total(), 16.0 * 1024 * 1024 * 1024);
+  EXPECT_LT(act.total(), train.total() / 50);
+  const double limit = 16.0 * 1024 * 1024 * 1024;
+  EXPECT_THROW(CheckMemoryFits(cfg, *world, false, limit), InputError);
+  EXPECT_NO_THROW(CheckMemoryFits(cfg, *world, false, limit, /*with_mixer=*/false));
+}
+
 TEST(EvaluateModel, AModelWithNonFiniteWeightsIsRefused) {
   TempDir tmp;
   RunConfig cfg = TinyRun("madqn");

@@ -115,6 +115,10 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
                   "learner.margin_costs = \"steps\" needs the rollout planner's lookahead: "
                   "learner.demonstrations must be \"rollout\", \"rollout-latency\" or "
                   "\"lookahead\", not \"greedy\""));
+  // Only a shared network can leave the UAV index out.
+  EXPECT_EQ(ReadError("shared_network = true\nuav_id_input = false"), "");
+  EXPECT_TRUE(has(ReadError("shared_network = false\nuav_id_input = false"),
+                  "learner.uav_id_input = false applies to one network shared by the UAVs"));
   // The lookahead teacher names its run, and only it reads one.
   EXPECT_TRUE(has(ReadError("demonstrations = \"lookahead\""), "needs learner.teacher_run"));
   EXPECT_TRUE(has(ReadError("demonstrations = \"rollout\"\nteacher_run = \"models/x\""),

@@ -112,7 +112,12 @@ class Learner {
 // Builds the learner of cfg.algo for `world`'s grid and fleet size; every initial weight and
 // random choice flows from `seed`. `threads` workers run independent updates in parallel
 // with results identical to one thread.
+// What a learner is built for: training (everything), or acting only (kAct: the primary
+// networks, no mixer, no training step), e.g. a model flown on another grid or fleet, where
+// the mixer, whose input is the whole grid, would hold no trained weights.
+enum class LearnerUse : uint8_t { kTrain, kAct };
 std::unique_ptr<Learner> MakeLearner(const LearnerConfig& cfg, const replay::ReplayConfig& rcfg,
-                                     const world::World& world, uint64_t seed, int threads);
+                                     const world::World& world, uint64_t seed, int threads,
+                                     LearnerUse use = LearnerUse::kTrain);
 
 }  // namespace sert::agents

@@ -161,6 +161,7 @@ struct LearnerConfig {
   int coarse_block = 3;
   int coarse_radius = 4;
   bool shared_network = false;
+  bool uav_id_input = true;
   int n_step = 1;
   std::string demonstrations = "none";
   std::string teacher_run;
@@ -228,6 +229,9 @@ struct LearnerConfig {
             Range{0, 32});
     v.Field("shared_network", shared_network,
             "one primary network for every UAV (UAV index one-hot as input)");
+    v.Optional("uav_id_input", uav_id_input, true,
+               "a shared network takes the UAV index one-hot as input (false: the observation "
+               "alone, so it flies any fleet)");
     v.Field("n_step", n_step, "n-step returns in the primary and intermediate targets",
             Range{1, 64});
     v.Choice("demonstrations", demonstrations, "planner episodes kept in the replay (DQfD)",

@@ -20,6 +20,7 @@ void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file) {
   file.metadata["cols"] = std::to_string(shape.cols);
   // Written only where it is set, so files of per-UAV networks read as before.
   if (shape.shared) file.metadata.insert_or_assign("shared_network", std::string("1"));
+  if (shape.shared && !shape.uav_id) file.metadata.insert_or_assign("uav_id_input", std::string("0"));
 }
 
 namespace {
@@ -44,6 +45,21 @@ bool CheckShared(const LearnerShape& shape, const SafetensorsFile& file, const s
   return shared;
 }
 
+// A shared network's input holds the UAV one-hot as the learner's does (files without the key:
+// it does); returns whether it does.
+bool CheckUavId(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path) {
+  if (!shape.shared) return false;
+  const auto it = file.metadata.find("uav_id_input");
+  const bool id = it == file.metadata.end() || it->second != "0";
+  if (id != shape.uav_id) {
+    ThrowInput("{}: the file's shared network {} the UAV index as input, this learner's {} "
+               "(learner.uav_id_input = {})",
+               path, id ? "takes" : "does not take", shape.uav_id ? "does" : "does not",
+               shape.uav_id ? "true" : "false");
+  }
+  return id;
+}
+
 }  // namespace
 
 void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
@@ -54,6 +70,7 @@ void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
   CheckMeta(file, path, "rows", std::to_string(shape.rows));
   CheckMeta(file, path, "cols", std::to_string(shape.cols));
   CheckShared(shape, file, path);
+  CheckUavId(shape, file, path);
 }
 
 bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path,
@@ -61,6 +78,7 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
   CheckMeta(file, path, "format_version", std::string(nn::kParamFormatVersion));
   CheckMeta(file, path, "learner_algo", shape.algo);
   const bool shared = CheckShared(shape, file, path);
+  CheckUavId(shape, file, path);
   const int64_t uavs = MetaInt(file, "uavs", path, 1, 1 << 20);
   const int64_t rows = MetaInt(file, "rows", path, 1, 1 << 20);
   const int64_t cols = MetaInt(file, "cols", path, 1, 1 << 20);
@@ -75,7 +93,8 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
   if (!same_fleet && !shared) {
     ThrowInput(
         "{}: trained with {} per-UAV networks, so it flies only {} UAVs (this scenario: {}; "
-        "one network shared by the UAVs flies any fleet up to {})",
+        "one network shared by the UAVs flies any fleet up to {}, or any fleet without the UAV "
+        "index as input)",
         path, uavs, uavs, shape.uavs, kSharedNetworkSlots);
   }
   return same_grid && same_fleet;

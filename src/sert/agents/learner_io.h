@@ -21,6 +21,7 @@ struct LearnerShape {
   int rows = 0;
   int cols = 0;
   bool shared = false;
+  bool uav_id = true;  // a shared network's input holds the UAV's index one-hot
 };
 
 void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file);

@@ -28,7 +28,7 @@ int UnionColumns(Algo algo, const LearnerConfig& cfg, int uavs) {
 }  // namespace
 
 MultiAgentDqn::MultiAgentDqn(const LearnerConfig& cfg, const replay::ReplayConfig& rcfg,
-                             const world::World& world, uint64_t seed, int threads)
+                             const world::World& world, uint64_t seed, int threads, LearnerUse use)
     : cfg_(cfg),
       choices_(ParseChoices(cfg)),
       rcfg_(EffectiveReplay(choices_.algo, rcfg)),
@@ -65,7 +65,10 @@ MultiAgentDqn::MultiAgentDqn(const LearnerConfig& cfg, const replay::ReplayConfi
   values_.tmax.resize(static_cast<size_t>(n_));
   values_.q.resize(static_cast<size_t>(n_));
   const uint64_t mseed = DeriveSeed(seed, 300);
-  if (choices_.algo == Algo::kSert) {
+  acting_only_ = use == LearnerUse::kAct;
+  if (acting_only_) {
+    mixer_trained_ = false;
+  } else if (choices_.algo == Algo::kSert) {
     sert_.emplace(cfg, loss_, n_, state_size_, batch_, nets_.count() + 1, mseed);
   } else if (choices_.JointLoss()) {
     joint_update_.emplace(choices_.algo, loss_, cfg, n_, state_size_, batch_, mseed);
@@ -128,11 +131,13 @@ Move MultiAgentDqn::Act(const Env& env, int uav, double epsilon, Rng& rng) {
 // ---------------------------------------------------------------------------- training
 
 TrainStats MultiAgentDqn::TrainStep(const replay::TransitionStore& store, const Env& env) {
+  SERT_CHECK(!acting_only_ && "a learner built for acting does not train");
   if (store.num_transition_groups() == 0) return {};
   return Step(store, &env, /*demo_only=*/false);
 }
 
 TrainStats MultiAgentDqn::PretrainStep(const replay::TransitionStore& store) {
+  SERT_CHECK(!acting_only_ && "a learner built for acting does not train");
   if (store.num_demo_groups() == 0) {
     ThrowInput("learner: pre-training needs demonstrations in the replay store");
   }
@@ -283,6 +288,7 @@ void MultiAgentDqn::SaveModel(const std::string& path,
 std::map<std::string, std::string> MultiAgentDqn::LoadModel(const std::string& path) {
   auto metadata = LoadModelFile(path, Shape(), nets_, Mixer(),
                                 frame_.frame == world::ObsFrame::kWindow, &mixer_trained_);
+  if (acting_only_) mixer_trained_ = false;
   if (sert_) sert_->SyncCopies();
   if (average_) average_->Sync(nets_, Mixer());
   return metadata;
@@ -300,13 +306,15 @@ void MultiAgentDqn::LoadState(const std::string& path) {
 
 std::unique_ptr<Learner> MakeMultiAgentDqn(const LearnerConfig& cfg,
                                            const replay::ReplayConfig& rcfg,
-                                           const world::World& world, uint64_t seed, int threads) {
-  return std::make_unique<MultiAgentDqn>(cfg, rcfg, world, seed, threads);
+                                           const world::World& world, uint64_t seed, int threads,
+                                           LearnerUse use) {
+  return std::make_unique<MultiAgentDqn>(cfg, rcfg, world, seed, threads, use);
 }
 
 std::unique_ptr<Learner> MakeLearner(const LearnerConfig& cfg, const replay::ReplayConfig& rcfg,
-                                     const world::World& world, uint64_t seed, int threads) {
-  return MakeMultiAgentDqn(cfg, rcfg, world, seed, threads);
+                                     const world::World& world, uint64_t seed, int threads,
+                                     LearnerUse use) {
+  return MakeMultiAgentDqn(cfg, rcfg, world, seed, threads, use);
 }
 
 }  // namespace sert::agents

@@ -48,7 +48,8 @@ namespace sert::agents {
 class MultiAgentDqn final : public Learner {
  public:
   MultiAgentDqn(const LearnerConfig& cfg, const replay::ReplayConfig& rcfg,
-                const world::World& world, uint64_t seed, int threads);
+                const world::World& world, uint64_t seed, int threads,
+                LearnerUse use = LearnerUse::kTrain);
 
   const LearnerConfig& config() const override { return cfg_; }
   world::ObsKind obs_kind() const override {
@@ -87,7 +88,9 @@ class MultiAgentDqn final : public Learner {
   static replay::ReplayConfig EffectiveReplay(Algo algo, replay::ReplayConfig r);
   static int TargetMax(const LearnerConfig& cfg, int uavs, int union_cols);
   static int OnlineMax(const LearnerConfig& cfg, int uavs, int union_cols);
-  LearnerShape Shape() const { return {cfg_.algo, n_, rows_, cols_, cfg_.shared_network}; }
+  LearnerShape Shape() const {
+    return {cfg_.algo, n_, rows_, cols_, cfg_.shared_network, cfg_.uav_id_input};
+  }
   const MixerBundle* Mixer() const;
   MixerBundle* Mixer();
   const PolicyAverage* Average() const { return average_ ? &*average_ : nullptr; }
@@ -138,6 +141,7 @@ class MultiAgentDqn final : public Learner {
   const replay::TransitionStore* store_ = nullptr;
   const Env* env_ = nullptr;
   long long train_steps_ = 0;
+  bool acting_only_ = false;  // LearnerUse::kAct
   nn::Matrix act_x_;
   float v_scale_ = 1.0f;  // 1 (joint) or 1/N (per_uav) on v_int in the primary target
   PhaseTimes times_;
@@ -145,6 +149,7 @@ class MultiAgentDqn final : public Learner {
 
 std::unique_ptr<Learner> MakeMultiAgentDqn(const LearnerConfig& cfg,
                                            const replay::ReplayConfig& rcfg,
-                                           const world::World& world, uint64_t seed, int threads);
+                                           const world::World& world, uint64_t seed, int threads,
+                                           LearnerUse use = LearnerUse::kTrain);
 
 }  // namespace sert::agents

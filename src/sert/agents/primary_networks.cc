@@ -14,16 +14,18 @@ namespace sert::agents {
 PrimaryNetworks::PrimaryNetworks(const LearnerConfig& cfg, int uavs, int obs_size, int online_max,
                                  int target_max, uint64_t seed, float lr)
     : shared_(cfg.shared_network),
+      uav_id_(cfg.shared_network && cfg.uav_id_input),
       double_q_(cfg.double_q),
       safe_moves_(cfg.safe_moves),
       uavs_(uavs),
       obs_size_(obs_size),
-      input_size_(obs_size + (cfg.shared_network ? kSharedNetworkSlots : 0)) {
-  if (shared_ && uavs > kSharedNetworkSlots) {
+      input_size_(obs_size + (uav_id_ ? kSharedNetworkSlots : 0)) {
+  if (uav_id_ && uavs > kSharedNetworkSlots) {
     ThrowInput(
         "a shared network (learner.shared_network = true) has {} UAV one-hot slots, so it flies "
         "at most {} UAVs, not fleet.uavs = {}; larger fleets need one network per UAV "
-        "(learner.shared_network = false)",
+        "(learner.shared_network = false) or a shared network without the index "
+        "(learner.uav_id_input = false)",
         kSharedNetworkSlots, kSharedNetworkSlots, uavs);
   }
   std::vector<int> sizes = {input_size_};
@@ -45,14 +47,14 @@ std::string PrimaryNetworks::Prefix(int k) const {
 void PrimaryNetworks::EncodeStored(const replay::TransitionStore& store, int64_t group, int uav,
                                    float* col) const {
   store.EncodeLocal(group, uav, col);
-  if (!shared_) return;
+  if (!uav_id_) return;
   std::fill(col + obs_size_, col + input_size_, 0.0f);
   col[obs_size_ + uav] = 1.0f;
 }
 
 void PrimaryNetworks::EncodeView(const world::LocalView& view, int uav, float* col) const {
   world::EncodeLocal(view, col);
-  if (!shared_) return;
+  if (!uav_id_) return;
   std::fill(col + obs_size_, col + input_size_, 0.0f);
   col[obs_size_ + uav] = 1.0f;
 }

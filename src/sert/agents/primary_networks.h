@@ -3,7 +3,8 @@
 // every UAV (PyMARL's default; Terry et al., "Revisiting parameter sharing in multi-agent
 // deep RL"), trained on every UAV's transitions. A shared network's input is the observation
 // followed by the UAV's index one-hot over kSharedNetworkSlots slots, so the same network
-// serves any fleet up to that size. The encoders write a network's input columns from the replay
+// serves any fleet up to that size; with learner.uav_id_input = false the observation alone, so
+// it serves any fleet. The encoders write a network's input columns from the replay
 // store or from a view the caller built; the bootstrap values serve every target of the family.
 #pragma once
 
@@ -65,6 +66,7 @@ class PrimaryNetworks {
 
  private:
   bool shared_;
+  bool uav_id_;  // the input ends with the UAV's index one-hot
   bool double_q_;
   bool safe_moves_;
   int uavs_;

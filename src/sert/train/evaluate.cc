@@ -27,10 +27,22 @@ std::shared_ptr<agents::Learner> LoadTrainedLearner(const std::string& run_dir,
   }
   // Checksums, finiteness (an all-NaN model would be "evaluated" as success 0) and the memory
   // the networks need, before the learner is built (train/checkpoint_check.h).
-  CheckModel(ReadSafetensors(model), model);
-  CheckMemoryFits(run_cfg, world, /*with_replay=*/false);
+  const SafetensorsFile file = ReadSafetensors(model);
+  CheckModel(file, model);
+  // On another grid or fleet the mixer, whose input is the whole grid, would hold no trained
+  // weights (LoadModel leaves it out), so the learner is built without it: on a large grid it
+  // would be most of the memory.
+  auto meta = [&](const char* key) {
+    const auto it = file.metadata.find(key);
+    return it == file.metadata.end() ? std::string() : it->second;
+  };
+  const bool own_size = meta("rows") == std::to_string(world.rows()) &&
+                        meta("cols") == std::to_string(world.cols()) &&
+                        meta("uavs") == std::to_string(world.num_uavs());
+  const agents::LearnerUse use = own_size ? agents::LearnerUse::kTrain : agents::LearnerUse::kAct;
+  CheckMemoryFits(run_cfg, world, /*with_replay=*/false, -1, /*with_mixer=*/own_size);
   std::shared_ptr<agents::Learner> learner = agents::MakeLearner(
-      run_cfg.learner, run_cfg.replay, world, static_cast<uint64_t>(run_cfg.train.seed), 1);
+      run_cfg.learner, run_cfg.replay, world, static_cast<uint64_t>(run_cfg.train.seed), 1, use);
   learner->LoadModel(model);
   return learner;
 }

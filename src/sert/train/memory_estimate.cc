@@ -22,7 +22,8 @@ std::string Gib(double bytes) { return fmt::format("{:.1f} GiB", bytes / (1024.0
 
 }  // namespace
 
-MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, bool with_replay) {
+MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, bool with_replay,
+                              bool with_mixer) {
   const auto& lc = cfg.learner;
   const agents::Algo algo = agents::ParseChoices(lc).algo;
   const double n = world.num_uavs();
@@ -52,7 +53,7 @@ MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, b
   const double cols = std::max(union_cols, 3 * batch);
   e.activations_bytes = n * cols * (2 * in + 3 * widths) * 2 * kFloat;
 
-  if (algo != agents::Algo::kMadqn) {
+  if (algo != agents::Algo::kMadqn && with_mixer) {
     const double h = algo == agents::Algo::kSert ? lc.mixer_hidden : lc.qmix_embed;
     // Hypernetwork: state → hidden → weights of the N-input mixing layer and its bias.
     const double mixer_params = (state + 1) * h + (h + 1) * (n + 2) * h;
@@ -84,10 +85,10 @@ double MachineMemoryBytes() {
 }
 
 void CheckMemoryFits(const RunConfig& cfg, const world::World& world, bool with_replay,
-                     double limit_bytes) {
+                     double limit_bytes, bool with_mixer) {
   const double limit = limit_bytes >= 0 ? limit_bytes : MachineMemoryBytes();
   if (limit <= 0) return;
-  const MemoryEstimate e = EstimateMemory(cfg, world, with_replay);
+  const MemoryEstimate e = EstimateMemory(cfg, world, with_replay, with_mixer);
   if (e.total() <= limit) return;
   std::string hidden;
   for (const int h : cfg.learner.hidden) hidden += (hidden.empty() ? "" : ", ") + std::to_string(h);

@@ -27,13 +27,16 @@ struct MemoryEstimate {
   double total() const { return networks_bytes + activations_bytes + replay_bytes; }
 };
 
-MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, bool with_replay);
+// Without `with_mixer` (a learner built for acting on another size, agents::LearnerUse::kAct)
+// the mixer is not counted.
+MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, bool with_replay,
+                              bool with_mixer = true);
 
 // MemTotal + SwapTotal in bytes (0 when unknown: then nothing is refused).
 double MachineMemoryBytes();
 
 // InputError when the estimate exceeds `limit_bytes` (default: MachineMemoryBytes()).
 void CheckMemoryFits(const RunConfig& cfg, const world::World& world, bool with_replay,
-                     double limit_bytes = -1);
+                     double limit_bytes = -1, bool with_mixer = true);
 
 }  // namespace sert::train

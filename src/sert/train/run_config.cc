@@ -61,6 +61,11 @@ void RunConfig::Validate(const std::string& source) const {
         "(it is \"{}\")",
         l.teacher_run, l.demonstrations));
   }
+  if (!l.uav_id_input && !l.shared_network) {
+    fail(
+        "learner.uav_id_input = false applies to one network shared by the UAVs: "
+        "learner.shared_network must be true (per-UAV networks take no index)");
+  }
   if (l.intermediate_n_step > 0 && lc.algo != agents::Algo::kSert) {
     fail(fmt::format(
         "learner.intermediate_n_step = {} applies to SERT-DQN's intermediate target only: "
