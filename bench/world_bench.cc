@@ -1,11 +1,14 @@
 // Speed of the coverage world: UAV-steps per second with random legal moves on paper-small (5 x 5,
 // 2 UAVs) and paper-large (15 x 15, 5 UAVs), with and without encoding every UAV's local
 // observation every step, and the local encoder alone; the same on AR0205SR (220 x 220 cells,
-// a building of the MovingAI benchmarks) with 32 UAVs, where the window observation's
-// whole-grid searches make its cost grow with the grid. BM_EnvStepFullMerge: the same steps
-// with whole maps merged at every exchange, the merge before it was incremental.
+// a building of the MovingAI benchmarks) with 32 UAVs, and the window observation on generated
+// rooms of 32, 64 and 128 cells a side (searched whole up to 64, on a crop beyond).
+// BM_EncodeWindowMission averages the window observation over a whole greedy mission.
+// BM_EnvStepFullMerge: the same steps with whole maps merged at every exchange, the merge
+// before it was incremental.
 // Goals on the 2-core dev machine, one thread: >= 1,000,000 UAV-steps/s without encoding on
-// 15 x 15 / 5 UAVs, and a 5 x 5 local observation encoded in <= 1 us.
+// 15 x 15 / 5 UAVs, a 5 x 5 local observation encoded in <= 1 us; on AR0205SR with 32 UAVs
+// >= 5,000,000 UAV-steps/s and a window observation in <= 10 us per UAV over a mission.
 // The random numbers are drawn before timing; an episode that ends is Reset (a new seed)
 // inside the timed loop, as in training.
 #include <benchmark/benchmark.h>

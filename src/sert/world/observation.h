@@ -34,6 +34,11 @@
 //     known obstacle; and the same per move for the nearest cell of the UAV's own share
 //     (plane 6 ≥ 0; any cell left when it has none).
 //   Size 7 (2R + 1)² + 3 (2C + 1)² + 10 (820 for R = C = 4).
+//   The distances are searched over the whole grid up to kWindowWholeSide cells a side. On
+//   larger grids the searches run on the kWindowCropSide-cell crop around the UAV, which holds
+//   both windows, and only the other UAVs inside it count for the share; the cells left
+//   beyond the crop enter its frontier search at its border, at a distance a guide of
+//   kGuideBlock-cell blocks estimates, so the move scalars still lead to far cells left.
 // Global state S (the UGV's), size (N + 2) * cells + 1: one position plane per UAV slot (zero
 // for a failed UAV), covered and obstacle planes of the merged CDM, endurance left.
 #pragma once
