@@ -1,11 +1,13 @@
 // The UGV's lookahead over a trained policy (fault/learned_lookahead.h): the network in the
 // model makes the moves it makes on the environment, the joint move resolves by the
 // environment's rules, the move chosen never costs more in the model than the network's own,
-// and the lookahead takes nothing from a UAV out of contact.
+// and the lookahead takes nothing from a UAV out of contact, which its model holds where the
+// UGV's shadow predicts it.
 #include "sert/fault/learned_lookahead.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -179,6 +181,42 @@ TEST(LearnedLookahead, AUavOutOfContactFliesTheWrappedPolicy) {
     env.Choose(1, b);
     env.Step();
   }
+}
+
+TEST(LearnedLookahead, ALostUavIsInTheModelWhereTheShadowPredictsIt) {
+  // SERT-DQN+ with UAV 1 out of contact from step 2: the UGV's shadow predicts its cell each
+  // step, and the model holds it there (and the cells predicted for it as covered), while the
+  // UAV flies the wrapped policy.
+  world::ScenarioConfig cfg = OpenScenario(6, 6, {{0, 0}, {5, 5}});
+  cfg.faults.comm_loss.push_back({.uav = 1, .start_step = 2, .end_step = 1000});
+  const auto w = world::World::Make(cfg);
+  world::Env env(w);
+  auto learner = FixedLearner(*w, 2);
+  FaultTolerantPolicy inner(learner, {}, ExecutionMode::kPlus, "sert-dqn+");
+  LookaheadPolicy lookahead(inner, 10);
+  env.Reset(4);
+  lookahead.BeginEpisode(env, 0);
+  int predicted = 0;
+  for (int step = 0; step < 12 && !env.done(); ++step) {
+    // At the start of the decision phase, where the lookahead sets its model.
+    if (!env.UgvHears(1) && env.PredictedPos(1).Valid()) {
+      lookahead.SetModel(env);
+      EXPECT_EQ(lookahead.model().pos[1], env.PredictedPos(1)) << "step " << step;
+      const uint8_t* broadcast = env.ugv_broadcast_cdm();
+      for (size_t c = 0; c < lookahead.model().cdm.size(); ++c) {
+        if (broadcast[c] == static_cast<uint8_t>(world::Cell::kCovered)) {
+          EXPECT_EQ(lookahead.model().cdm[c], broadcast[c]) << c;
+        }
+      }
+      ++predicted;
+    }
+    for (int i = 0; i < env.num_uavs(); ++i) env.Choose(i, lookahead.Act(env, i));
+    const std::array<uint8_t, world::kMaxUavs> returning{};
+    inner.BeforeStep(env, returning.data());  // the shadow predicts (fault_runner.h UgvHook)
+    env.Step();
+    lookahead.EndStep(env);
+  }
+  EXPECT_GE(predicted, 5);
 }
 
 TEST(LearnedLookahead, RefusesAHorizonOutOfRangeAndALearnerOnItsOwnMap) {

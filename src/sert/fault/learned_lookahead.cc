@@ -57,16 +57,24 @@ void LookaheadPolicy::SetModel(const Env& env) {
   SERT_CHECK(learner_ != nullptr);  // BeginEpisode first
   frame_ = learner_->obs_frame();
   const auto cells = static_cast<size_t>(rows_ * cols_);
-  const uint8_t* cdm = env.ugv_cdm();
+  // What the UGV broadcast: its CDM with the cells its shadows predicted the lost UAVs cover.
+  const uint8_t* cdm = env.ugv_broadcast_cdm();
   model_.cdm.assign(cdm, cdm + cells);
   const int n = env.num_uavs();
   model_.pos.assign(static_cast<size_t>(n), world::kNoPos);
   for (int j = 0; j < n; ++j) {
     const auto u = static_cast<size_t>(j);
     slot_[u] = a.slot[u];
-    // The UGV plans for the UAVs it hears, from where they report to be.
-    if (!env.alive(j) || env.retired(j) || !env.UgvHears(j) || slot_[u] < 0) continue;
-    const Pos p = env.pos(j);
+    commanded_[u] = false;
+    if (!env.alive(j) || env.retired(j) || slot_[u] < 0) continue;
+    // The UGV plans for the UAVs it hears, from where they report to be; a lost UAV flies the
+    // network in the model from where the UGV believes it is (its shadow's prediction, else
+    // where it was last heard), and is not commanded.
+    const bool heard = env.UgvHears(j);
+    const Pos predicted = env.PredictedPos(j);
+    const Pos p = heard ? env.pos(j) : predicted.Valid() ? predicted : env.UgvKnownPos(j);
+    if (!p.Valid()) continue;
+    commanded_[u] = heard;
     model_.pos[u] = p;
     model_.cdm[static_cast<size_t>(p.row * cols_ + p.col)] = kCovered;
   }
@@ -190,7 +198,7 @@ void LookaheadPolicy::Decide(const Env& env) {
   SetModel(env);
   const int n = env.num_uavs();
   active_ = false;
-  for (const Pos& p : model_.pos) active_ |= p.Valid();
+  for (int j = 0; j < n; ++j) active_ |= commanded_[static_cast<size_t>(j)];
   base_cost_ = joint_cost_ = Cost{};
   if (!active_) return;
   // forced_[j]: the target UAV j has chosen (every UAV before the one deciding). A UAV's own
@@ -201,7 +209,7 @@ void LookaheadPolicy::Decide(const Env& env) {
   for (int i = 0; i < n; ++i) {
     const auto u = static_cast<size_t>(i);
     const Pos here = model_.pos[u];
-    if (!here.Valid()) continue;
+    if (!commanded_[u]) continue;
     PolicyStep(model_, step_, forced_, base_);
     const Pos base_cell = base_[u];
     const uint8_t legal = env.LegalMask(i);

@@ -10,8 +10,11 @@
 // (truncated at K steps, with the greedy completion as the terminal cost).
 //
 // The model is the UGV's map, as the rollout planner's: known obstacles blocked, every other
-// cell free, the merged CDM's covered cells covered, the UAVs the UGV hears where they are;
-// it never reads the ground truth. The network in the model sees each UAV's view as the
+// cell free, the cells the UGV broadcast as covered covered (its merged CDM and the cells its
+// shadows predicted for lost UAVs), the UAVs the UGV hears where they are, and each lost UAV
+// where the UGV believes it is (its shadow's prediction under SERT-DQN+, else where it was
+// last heard), flying the network in the model but not commanded; it never reads the ground
+// truth. The network in the model sees each UAV's view as the
 // environment builds it for a UAV in contact (world/observation.h): the model's map, the
 // other simulated UAVs where they are, the targets chosen earlier in the simulated step, the
 // endurance left at that step; it flies argmax Q over the learner's action mask, and the
@@ -111,6 +114,7 @@ class LookaheadPolicy final : public world::Policy, public planners::MoveCosts {
   bool mask_known_ = false;
   agents::Learner* learner_ = nullptr;
   std::array<int, world::kMaxUavs> slot_{};
+  std::array<bool, world::kMaxUavs> commanded_{};  // heard: the lookahead chooses its move
   world::ObsSpec frame_;
   State model_, sim_;
   int left_ = 0;  // uncovered unblocked cells in sim_
