@@ -101,6 +101,16 @@ void RunEval(const EvalArgs& args) {
   // the inputs are valid, before any episode runs.
   CheckOutputFolder(args.out_dir, "--out");
   if (!args.trace_file.empty()) CheckTraceFile(args.trace_file, args.out_dir);
+  // The learner, replay and training are the run's: --set changes the scenario only.
+  for (const std::string& o : args.scenario.overrides) {
+    const std::string table = o.substr(0, o.find_first_of(".="));
+    if (table == "learner" || table == "replay" || table == "train") {
+      ThrowInput(
+          "--set {}: eval flies the run's trained {}; --set changes the scenario only ([area], "
+          "[map], [fleet], [rules], [comms], [rewards], [faults])",
+          o, table == "learner" ? "learner" : table == "replay" ? "learner's replay" : "run");
+    }
+  }
   ConfigSource src;
   const bool own_scenario = args.scenario.scenario_file.empty() && args.scenario.preset.empty();
   if (own_scenario) {

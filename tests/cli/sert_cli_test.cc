@@ -339,6 +339,26 @@ TEST_F(SertCli, TheGeneralModelFliesGeneratedLayoutsWithTheLoopGuard) {
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
 }
 
+TEST_F(SertCli, TheIndexFreeGeneralModelFliesALargerFleetOnALargerGrid) {
+  // models/general-anon (learner.uav_id_input = false, trained with 5 UAVs on 15 x 15 and
+  // 25 x 25) flies 12 UAVs on 90 x 90 cells: built for acting (no mixer), the window frame on a
+  // crop; with the loop guard every mission finishes.
+  const std::string dir = std::string(SERT_SOURCE_DIR) + "/models/general-anon";
+  ASSERT_EQ(Run(fmt::format("eval --run {} --preset paper-large --set fleet.uavs=12 "
+                            "--set map.obstacles=0 --set area.width_m=18000 "
+                            "--set area.height_m=18000 --set fleet.endurance_s=100000 "
+                            "--loop-guard --episodes 2 --seed 3 --out big",
+                            dir)),
+            0)
+      << err_;
+  EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
+  // eval flies the run's learner: a --set of a learner key is refused, not ignored.
+  ExpectInputError(fmt::format("eval --run {} --set learner.uav_id_input=true --episodes 1 "
+                               "--out refused",
+                               dir),
+                   "--set learner.uav_id_input=true: eval flies the run's trained learner");
+}
+
 TEST_F(SertCli, AWindowModelFliesAnotherMapButSertDqnPlusNeedsItsOwnSize) {
   // models/paper-large (15 x 15, 5 UAVs, the window observation) on the 20 x 10 sample map:
   // its shared network flies it; SERT-DQN+ needs the mixer trained for the run's grid and is
