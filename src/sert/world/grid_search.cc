@@ -39,6 +39,20 @@ int Back(int index, int move, int cols) {
   return index;
 }
 
+// One bit-parallel BFS layer: next[r] for the rows r in [a, b], the passable cells next to
+// `front` in neither `seen` nor (when given) `also_not`.
+void ExpandLayer(const uint64_t* front, uint64_t* next, int a, int b, int rows,
+                 const uint64_t* passable, const uint64_t* seen, const uint64_t* also_not) {
+  for (int r = a; r <= b; ++r) {
+    uint64_t reach = front[r] << 1 | front[r] >> 1;
+    if (r > 0) reach |= front[r - 1];
+    if (r + 1 < rows) reach |= front[r + 1];
+    uint64_t n = reach & passable[r] & ~seen[r];
+    if (also_not != nullptr) n &= ~also_not[r];
+    next[r] = n;
+  }
+}
+
 }  // namespace
 
 Pos GridBfs::SourceOf(int index) const {
@@ -174,12 +188,7 @@ void BitRowsBfs::Search(const uint64_t* sources, std::span<const Seed> seeds, in
       continue;
     }
     const int a = std::max(0, lo - 1), b = std::min(rows - 1, hi + 1);
-    for (int r = a; r <= b; ++r) {
-      uint64_t reach = front[r] << 1 | front[r] >> 1;
-      if (r > 0) reach |= front[r - 1];
-      if (r + 1 < rows) reach |= front[r + 1];
-      next[r] = reach & passable[r] & ~seen[r];
-    }
+    ExpandLayer(front, next, a, b, rows, passable, seen, nullptr);
     lo = rows;
     hi = -1;
     for (int r = a; r <= b; ++r) {
@@ -229,18 +238,6 @@ void BitRowsBfs::Contest(const uint64_t* own_sources, const uint64_t* rival_sour
       write(rival_dist, r, rfront[r], 0);
     }
   }
-  // One layer of `f` into `n` over rows [a, b], into the cells of `allowed` not in `seen`.
-  auto expand = [&](const uint64_t* f, uint64_t* n, int a, int b, const uint64_t* seen,
-                    const uint64_t* also_not) {
-    for (int r = a; r <= b; ++r) {
-      uint64_t reach = f[r] << 1 | f[r] >> 1;
-      if (r > 0) reach |= f[r - 1];
-      if (r + 1 < rows) reach |= f[r + 1];
-      uint64_t n_r = reach & passable[r] & ~seen[r];
-      if (also_not != nullptr) n_r &= ~also_not[r];
-      n[r] = n_r;
-    }
-  };
   // Commits layer d of a search: returns its new row range in [lo, hi].
   auto commit = [&](uint64_t* f, const uint64_t* n, uint64_t* seen, int* dist, int a, int b,
                     int d, int& new_lo, int& new_hi) {
@@ -259,8 +256,8 @@ void BitRowsBfs::Contest(const uint64_t* own_sources, const uint64_t* rival_sour
     // The own layer d first, against the rivals' cells of layers up to d − 1.
     const int a = std::max(0, lo - 1), b = std::min(rows - 1, hi + 1);
     const int ra = std::max(0, rlo - 1), rb = std::min(rows - 1, rhi + 1);
-    if (lo <= hi) expand(front, next, a, b, owned, rival_seen);
-    if (rlo <= rhi) expand(rfront, rnext, ra, rb, rival_seen, nullptr);
+    if (lo <= hi) ExpandLayer(front, next, a, b, rows, passable, owned, rival_seen);
+    if (rlo <= rhi) ExpandLayer(rfront, rnext, ra, rb, rows, passable, rival_seen, nullptr);
     if (lo <= hi) commit(front, next, owned, own_dist, a, b, d, lo, hi);
     if (rlo <= rhi) commit(rfront, rnext, rival_seen, rival_dist, ra, rb, d, rlo, rhi);
   }
