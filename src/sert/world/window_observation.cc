@@ -52,14 +52,6 @@ WindowScratch& Scratch(int rows, int cols) {
   return s;
 }
 
-// Distances from every cell to the nearest cell not known to be covered (nor an obstacle);
-// with `seeds`, also from the cells left beyond a crop (CropSeeds).
-void FrontierSearch(WindowSearch& search, int* sources, int* dist,
-                    std::span<const BitRowsBfs::Seed> seeds = {},
-                    const BitRowsBfs::Window& window = {}) {
-  search.RunFromLeft(sources, dist, seeds, window);
-}
-
 // Path distances from the UAV (`self`) and from the nearest other UAV it knows of (`other`).
 void UavDistances(const LocalView& v, WindowScratch& s) {
   const int here = v.self.row * v.cols + v.self.col;
@@ -96,7 +88,8 @@ void window::EncodeOn(const LocalView& v, std::span<const BitRowsBfs::Seed> seed
   BitRowsBfs::Window window{v.self.row - R, v.self.row + R, 0};
   for (int c = std::max(0, v.self.col - R); c <= std::min(v.cols - 1, v.self.col + R); ++c)
     window.cols |= uint64_t{1} << (c & 63);
-  FrontierSearch(scratch.search, scratch.sources.data(), dist, seeds, window);
+  // From the cells left, and with `seeds` from those beyond a crop (window_crop.cc).
+  scratch.search.RunFromLeft(scratch.sources.data(), dist, seeds, window);
   // Distances to the nearest cell of the UAV's own share (ties included); where it has none,
   // to any cell left. Only the move scalars read `mine`, at the UAV and its neighbours.
   const int* mine = scratch.mine.data();
@@ -246,7 +239,7 @@ void FrontierDistances(int rows, int cols, const uint8_t* cdm, int* dist) {
   WindowSearch search;
   std::vector<int> sources(static_cast<size_t>(rows * cols));
   search.SetGrid(rows, cols, cdm);
-  FrontierSearch(search, sources.data(), dist);
+  search.RunFromLeft(sources.data(), dist, {});
 }
 
 }  // namespace sert::world
