@@ -2,8 +2,10 @@
 // learner_io.h CheckModelFits): its primary networks load into a learner built for another
 // grid (the window frame's size does not depend on it) and, shared by the UAVs, for another
 // fleet; the mixer, which reads the whole grid and weighs each UAV, does not, and
-// MixerTrained() says so. Models whose observation covers the whole grid, or per-UAV networks
-// of another fleet, stay refused with a message naming the file and the size.
+// MixerTrained() says so — unless it reads the summary state (learner.mixer_state), whose size
+// does not depend on the grid: then it loads on any grid with the model's fleet. Models whose
+// observation covers the whole grid, or per-UAV networks of another fleet, stay refused with a
+// message naming the file and the size.
 #include <gtest/gtest.h>
 
 #include "agents_test_util.h"
@@ -123,6 +125,114 @@ TEST(SizeFreeModel, WholeGridObservationsAndPerUavNetworksKeepTheirSize) {
     EXPECT_NE(std::string(e.what()).find("trained with 2 per-UAV networks"), std::string::npos)
         << e.what();
   }
+}
+
+// The mixer's weights of a view of `rows` x `cols` whose map is a 4 x 4 pattern scaled up by
+// rows / 4, with UAVs at the centres of the pattern's cells (0, 1), (3, 2) and (2, 0): the same
+// summary state at every scale (world/global_summary_test.cc).
+std::array<float, 3> WeightsOnAScaledView(Learner& l, int rows) {
+  const int k = rows / 4;
+  const uint8_t pattern[16] = {1, 0, 2, 0, 0, 1, 1, 0, 2, 2, 0, 1, 0, 0, 0, 0};
+  std::vector<uint8_t> cdm(static_cast<size_t>(rows * rows));
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < rows; ++c)
+      cdm[static_cast<size_t>(r * rows + c)] = pattern[(r / k) * 4 + c / k];
+  }
+  auto at = [&](int r, int c) {
+    return world::Pos{static_cast<int16_t>(k * r + k / 2), static_cast<int16_t>(k * c + k / 2)};
+  };
+  const world::Pos positions[3] = {at(0, 1), at(3, 2), at(2, 0)};
+  world::GlobalView g;
+  g.rows = g.cols = rows;
+  g.uavs = 3;
+  g.cdm = cdm.data();
+  g.positions = positions;
+  world::LocalView v;
+  v.rows = v.cols = rows;
+  v.cdm = cdm.data();
+  v.self = positions[0];
+  const int net = 0;
+  std::array<float, 4> q{};
+  std::array<float, 3> w{};
+  EXPECT_TRUE(l.ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1),
+                           &g, std::span<std::array<float, 4>>(&q, 1), w));
+  return w;
+}
+
+LearnerConfig SummaryConfig() {
+  LearnerConfig cfg = WindowConfig(true);
+  cfg.mixer_state = "summary";
+  cfg.state_blocks = 4;
+  return cfg;
+}
+
+TEST(SizeFreeModel, ASummaryMixerFliesAnotherGridAndWeighsItsUavsAsTrained) {
+  const auto small = testing::MakeTestWorld(4, 4, 3);
+  const auto trained = MakeLearner(SummaryConfig(), TinyReplay(), *small, 7, 1);
+  TempDir dir;
+  const std::string model = dir.Sub("model.safetensors");
+  trained->SaveModel(model, {});
+  const auto want = WeightsOnAScaledView(*trained, 4);
+
+  // On 12 x 12 the mixer loads (its input has the same size) and weighs the scaled view's UAVs
+  // exactly as the trained learner weighs the original's.
+  const auto large = testing::MakeTestWorld(12, 12, 3);
+  const auto flown = MakeLearner(SummaryConfig(), TinyReplay(), *large, 99, 1);
+  const auto before = WeightsOnAScaledView(*flown, 12);
+  flown->LoadModel(model);
+  EXPECT_TRUE(flown->MixerTrained());
+  EXPECT_NE(before, want);
+  EXPECT_EQ(WeightsOnAScaledView(*flown, 12), want);
+
+  // A curriculum's start (train.init_from) takes the mixer too.
+  const auto curriculum = MakeLearner(SummaryConfig(), TinyReplay(), *large, 5, 1);
+  curriculum->InitPrimaryFrom(model);
+  EXPECT_TRUE(curriculum->MixerTrained());
+  EXPECT_EQ(WeightsOnAScaledView(*curriculum, 12), want);
+
+  // Its output is one weight per UAV: another fleet flies without it.
+  const auto four = testing::MakeTestWorld(12, 12, 4);
+  const auto other_fleet = MakeLearner(SummaryConfig(), TinyReplay(), *four, 1, 1);
+  other_fleet->LoadModel(model);
+  EXPECT_FALSE(other_fleet->MixerTrained());
+}
+
+TEST(SizeFreeModel, AMixerOfTheOtherStateIsRefusedNamingBoth) {
+  const auto small = testing::MakeTestWorld(4, 4, 3);
+  TempDir dir;
+  const std::string summary = dir.Sub("summary.safetensors");
+  const std::string grid = dir.Sub("grid.safetensors");
+  MakeLearner(SummaryConfig(), TinyReplay(), *small, 1, 1)->SaveModel(summary, {});
+  MakeLearner(WindowConfig(true), TinyReplay(), *small, 1, 1)->SaveModel(grid, {});
+  LearnerConfig other_blocks = SummaryConfig();
+  other_blocks.state_blocks = 5;
+  const struct {
+    LearnerConfig cfg;
+    std::string file, message;
+  } cases[] = {
+      {WindowConfig(true), summary,
+       "the file's mixer reads a summary of 4 x 4 blocks (learner.mixer_state = \"summary\", "
+       "state_blocks = 4), this learner's reads the grid"},
+      {SummaryConfig(), grid, "the file's mixer reads the grid (learner.mixer_state = \"grid\")"},
+      {other_blocks, summary, "this learner's reads a summary of 5 x 5 blocks"},
+  };
+  for (const auto& c : cases) {
+    try {
+      MakeLearner(c.cfg, TinyReplay(), *small, 1, 1)->LoadModel(c.file);
+      ADD_FAILURE() << "no error for " << c.file;
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(c.file), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.message), std::string::npos) << msg;
+    }
+  }
+  // A curriculum may start a summary mixer from a grid model's primary networks: the mixer
+  // stays as initialised.
+  const auto large = testing::MakeTestWorld(12, 12, 3);
+  const auto fresh = MakeLearner(SummaryConfig(), TinyReplay(), *large, 5, 1);
+  const auto w0 = WeightsOnAScaledView(*fresh, 12);
+  fresh->InitPrimaryFrom(grid);
+  EXPECT_EQ(WeightsOnAScaledView(*fresh, 12), w0);
 }
 
 }  // namespace

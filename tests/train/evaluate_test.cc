@@ -140,6 +140,37 @@ TEST(EvaluateTest, AnIndexFreeWindowModelFliesAGridAndFleetItNeverSaw) {
   }
 }
 
+TEST(EvaluateTest, ASummaryStateModelFliesSertDqnPlusOnAGridItNeverSaw) {
+  // learner.mixer_state = "summary": the mixer's input does not depend on the grid, so a run
+  // trained on the tiny grid keeps its intermediate network on 12 x 12 and SERT-DQN+ flies
+  // there under comm loss (with the grid's state it is refused, the next test's first case).
+  TempDir tmp;
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.train.episodes = 2;
+  cfg.learner.observation = "window";
+  cfg.learner.shared_network = true;
+  cfg.learner.mixer_state = "summary";
+  cfg.learner.state_blocks = 4;
+  const std::string run = tmp.Sub("run");
+  Train(cfg, "", run, Quiet());
+  const RunConfig back = ReadRunConfig(run);
+  EXPECT_EQ(back.learner.mixer_state, "summary");
+  world::ScenarioConfig large = back.scenario;
+  large.area.width_m = large.area.height_m = 12 * large.area.cell_m;
+  large.fleet.endurance_s = 100000;
+  large.faults.random_comm_loss_rate = 0.2;
+  const auto world = world::World::Make(large);
+  const auto policy = MakeEvalPolicy(run, run, back, large, "", *world, /*plus=*/true,
+                                     /*loop_guard=*/true, "sert-dqn+");
+  world::Env env(world);
+  CheckedPolicy checked(*policy);
+  const auto result = planners::RunEpisode(env, checked, 5);
+  EXPECT_TRUE(result.success);  // the loop guard sees to it
+  int disconnected = 0;
+  for (const int d : result.steps_disconnected) disconnected += d;
+  EXPECT_GT(disconnected, 0);  // SERT-DQN+ valued lost UAVs with the mixer
+}
+
 TEST(EvaluateTest, AnotherGridOrFleetIsAnInputErrorNamingTheModel) {
   TempDir tmp;
   RunConfig cfg = TinyRun("sert-dqn");

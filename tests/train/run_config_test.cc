@@ -119,6 +119,17 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
   EXPECT_EQ(ReadError("shared_network = true\nuav_id_input = false"), "");
   EXPECT_TRUE(has(ReadError("shared_network = false\nuav_id_input = false"),
                   "learner.uav_id_input = false applies to one network shared by the UAVs"));
+  // The summary state is a mixer's input: MADQN and VDN have no mixer reading it.
+  EXPECT_EQ(ReadError("mixer_state = \"summary\"\nstate_blocks = 6"), "");
+  EXPECT_EQ(ReadError("algo = \"qmix\"\nmixer_state = \"summary\""), "");
+  EXPECT_TRUE(has(ReadError("algo = \"madqn\"\nmixer_state = \"summary\""),
+                  "learner.mixer_state = \"summary\" is the input of a mixer network: "
+                  "learner.algo \"madqn\" has none"));
+  EXPECT_TRUE(has(ReadError("algo = \"vdn\"\nmixer_state = \"summary\""), "\"vdn\" has none"));
+  EXPECT_TRUE(has(ReadError("state_blocks = 6"),
+                  "learner.state_blocks = 6 applies to learner.mixer_state = \"summary\""));
+  EXPECT_NE(ReadError("mixer_state = \"coarse\""), "");
+  EXPECT_NE(ReadError("mixer_state = \"summary\"\nstate_blocks = 33"), "");
   // The lookahead teacher names its run, and only it reads one.
   EXPECT_TRUE(has(ReadError("demonstrations = \"lookahead\""), "needs learner.teacher_run"));
   EXPECT_TRUE(has(ReadError("demonstrations = \"rollout\"\nteacher_run = \"models/x\""),

@@ -9,6 +9,7 @@ JointUpdate::JointUpdate(Algo algo, nn::TdLoss loss, const LearnerConfig& cfg, i
       loss_(loss),
       uavs_(uavs),
       batch_(batch),
+      state_(cfg.State()),
       mixer_(MakeMixerBundle(algo, cfg, uavs, state_size, batch, seed)) {
   s_.resize(state_size, batch);
   su_.resize(state_size, batch);
@@ -29,7 +30,7 @@ double JointUpdate::Update(const replay::TransitionStore& store, std::span<const
     }
   }
   for (int c = 0; c < batch_; ++c)
-    store.EncodeGlobal(values.union_groups[static_cast<size_t>(c)], su_.col(c).data());
+    store.EncodeGlobal(values.union_groups[static_cast<size_t>(c)], su_.col(c).data(), state_);
   const auto qtot_t = mixer_.target->Forward(tq_, su_.leftCols(batch_));
   target_.resize(static_cast<size_t>(batch_));
   for (int c = 0; c < batch_; ++c) {
@@ -38,7 +39,7 @@ double JointUpdate::Update(const replay::TransitionStore& store, std::span<const
     target_[static_cast<size_t>(c)] = s.nstep.ret + s.nstep.discount * (1 - done) * qtot_t(0, c);
   }
   for (int c = 0; c < batch_; ++c)
-    store.EncodeGlobal(joint[static_cast<size_t>(c)].id.group, s_.col(c).data());
+    store.EncodeGlobal(joint[static_cast<size_t>(c)].id.group, s_.col(c).data(), state_);
   const auto qtot = mixer_.online->Forward(qs_, s_.leftCols(batch_));
   pred_.resize(static_cast<size_t>(batch_));
   grad_.resize(static_cast<size_t>(batch_));

@@ -34,6 +34,7 @@ class JointUpdate {
   nn::TdLoss loss_;
   int uavs_;
   int batch_;
+  world::StateSpec state_;
   MixerBundle mixer_;
   nn::Matrix s_, su_, qs_, tq_, dqtot_, dqs_;
   std::vector<float> pred_, target_, grad_;

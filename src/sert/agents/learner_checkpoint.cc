@@ -45,7 +45,8 @@ std::map<std::string, std::string> LoadModelFile(const std::string& path, const 
   return file.metadata;
 }
 
-void InitPrimaryFromFile(const std::string& path, PrimaryNetworks& nets) {
+bool InitFromFile(const std::string& path, const LearnerShape& shape, PrimaryNetworks& nets,
+                  MixerBundle* mixer) {
   const SafetensorsFile file = ReadSafetensors(path);
   const auto it = file.metadata.find("shared_network");
   const bool shared = it != file.metadata.end() && it->second == "1";
@@ -57,6 +58,21 @@ void InitPrimaryFromFile(const std::string& path, PrimaryNetworks& nets) {
   for (int k = 0; k < nets.count(); ++k)
     nn::CopyParams(file, nets.Prefix(k), path, *nets.net(k).online_store);
   nets.HardSyncTargets();
+  if (mixer == nullptr || !mixer->has_params()) return false;
+  const auto algo = file.metadata.find("learner_algo");
+  const auto state = file.metadata.find("mixer_state");
+  const bool summary = state != file.metadata.end() && state->second == "summary";
+  const auto blocks = file.metadata.find("state_blocks");
+  const bool same_state = summary ? blocks != file.metadata.end() &&
+                                        blocks->second == std::to_string(shape.state_blocks)
+                                  : shape.state_blocks == 0;
+  if (algo == file.metadata.end() || algo->second != shape.algo || !same_state ||
+      !MixerFits(file, shape.rows, shape.cols, shape.uavs)) {
+    return false;
+  }
+  nn::CopyParams(file, "mixer.", path, *mixer->store);
+  nn::HardUpdate(*mixer->store, *mixer->target_store);
+  return true;
 }
 
 void SaveStateFile(const std::string& path, const LearnerShape& shape, long long train_steps,

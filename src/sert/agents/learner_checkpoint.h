@@ -33,9 +33,11 @@ void SaveModelFile(const std::string& path, const std::map<std::string, std::str
 std::map<std::string, std::string> LoadModelFile(const std::string& path, const LearnerShape& shape,
                                                  PrimaryNetworks& nets, MixerBundle* mixer,
                                                  bool size_free_grid, bool* mixer_loaded);
-// The primary networks only, from another run's model (a curriculum's start): the files must
-// agree on shared against per-UAV networks.
-void InitPrimaryFromFile(const std::string& path, PrimaryNetworks& nets);
+// A curriculum's start from another run's model: its primary networks (the files must agree on
+// shared against per-UAV networks), and its mixer where one is given and the file's is of the
+// same algorithm and state and fits (MixerFits, learner_io.h); returns whether the mixer loaded.
+bool InitFromFile(const std::string& path, const LearnerShape& shape, PrimaryNetworks& nets,
+                  MixerBundle* mixer);
 
 // Replay priorities read from a checkpoint, kept until the first training step binds the
 // sampler to its store.

@@ -32,6 +32,11 @@ world::ObsSpec LearnerConfig::Frame() const {
           window_radius, coarse_block, coarse_radius};
 }
 
+world::StateSpec LearnerConfig::State() const {
+  return {ParseChoice<world::StateKind>(kMixerStateNames, "learner.mixer_state", mixer_state),
+          state_blocks};
+}
+
 double EpsilonAt(const LearnerConfig& cfg, EpsilonSchedule schedule, long long env_steps) {
   if (schedule == EpsilonSchedule::kExponential) {
     return std::max(cfg.epsilon_end, cfg.epsilon_start * std::pow(cfg.epsilon_decay,

@@ -30,9 +30,9 @@
 //                           multi-agent rollout over greedy, any grid) | rollout-latency (the
 //                           same ranked by the cells' latency, for dense layouts) | lookahead (the
 //                           UGV's rollout over the trained network of teacher_run,
-//                           fault/learned_lookahead.h: approximate policy iteration): planner episodes
-//                           kept in the replay from the start (DQfD, Hester et al. 2018), with
-//                           demo_episodes per planner, demo_fraction of each batch, the
+//                           fault/learned_lookahead.h: approximate policy iteration): planner
+//                           episodes kept in the replay from the start (DQfD, Hester et al. 2018),
+//                           with demo_episodes per planner, demo_fraction of each batch, the
 //                           large-margin loss (margin 0.8, margin_weight decaying linearly to 0
 //                           over margin_decay_steps; 0 = constant) and pretrain_steps updates
 //                           on the demonstrations before the first environment step
@@ -66,6 +66,10 @@
 //                           networks' weights, p <- r·online + (1 − r)·p after every training
 //                           step at this rate r (agents/policy_average.h; Polyak averaging);
 //                           0: the online networks, as in the paper
+//   mixer_state = "grid"    "summary": the mixers read a summary of the UGV's map of a size
+//                           that does not depend on the grid (state_blocks² blocks, the UAVs'
+//                           positions as fractions of the grid; world/observation.h), so
+//                           SERT-DQN+ and a curriculum's mixer fly any grid
 //   safe_moves = false      actions (and the bootstrap max) only over the moves the UAV does
 //                           not know to be blocked (world::SafeMoves): no deadlock of two UAVs
 //                           that pick the same cell step after step
@@ -118,9 +122,13 @@ enum class Demonstrations {
   kLookahead
 };
 inline constexpr std::array<std::string_view, 9> kDemonstrationNames = {
-    "none",    "greedy",         "boustrophedon", "greedy+boustrophedon",
-    "optimal", "optimal-online", "rollout",       "rollout-latency",
+    "none",     "greedy",         "boustrophedon", "greedy+boustrophedon",
+    "optimal",  "optimal-online", "rollout",       "rollout-latency",
     "lookahead"};
+// mixer_state: world::StateKind.
+inline constexpr std::array<std::string_view, 2> kMixerStateNames = {"grid", "summary"};
+static_assert(static_cast<int>(world::StateKind::kGrid) == 0 &&
+              static_cast<int>(world::StateKind::kSummary) == 1);
 enum class MarginCosts { kNone, kTies, kSteps };
 inline constexpr std::array<std::string_view, 3> kMarginCostNames = {"none", "ties", "steps"};
 enum class NStepCut { kNone, kOffLabel };
@@ -162,6 +170,8 @@ struct LearnerConfig {
   int coarse_radius = 4;
   bool shared_network = false;
   bool uav_id_input = true;
+  std::string mixer_state = "grid";
+  int state_blocks = 8;
   int n_step = 1;
   std::string demonstrations = "none";
   std::string teacher_run;
@@ -232,6 +242,14 @@ struct LearnerConfig {
     v.Optional("uav_id_input", uav_id_input, true,
                "a shared network takes the UAV index one-hot as input (false: the observation "
                "alone, so it flies any fleet)");
+    v.OptionalChoice("mixer_state", mixer_state, "grid",
+                     "the mixers' global state: grid (the paper's planes over the whole grid) or "
+                     "summary (state_blocks^2 blocks and the UAVs' positions, so the mixer flies "
+                     "any grid)",
+                     kMixerStateNames);
+    v.Optional("state_blocks", state_blocks, 8,
+               "mixer_state = summary: blocks per side of the state's block planes",
+               Range{1, world::kMaxStateBlocks});
     v.Field("n_step", n_step, "n-step returns in the primary and intermediate targets",
             Range{1, 64});
     v.Choice("demonstrations", demonstrations, "planner episodes kept in the replay (DQfD)",
@@ -286,6 +304,8 @@ struct LearnerConfig {
 
   // The frame of the local observations: observation, with the window frame's numbers.
   world::ObsSpec Frame() const;
+  // The mixers' global state: mixer_state, with the summary's block count.
+  world::StateSpec State() const;
   // The n of the joint batch's returns: the intermediate target's (SERT-DQN), or the joint loss's.
   int JointNStep() const { return intermediate_n_step > 0 ? intermediate_n_step : n_step; }
 };

@@ -9,6 +9,7 @@
 #include "sert/agents/primary_networks.h"
 #include "sert/core/error.h"
 #include "sert/nn/param_io.h"
+#include "sert/world/observation.h"
 
 namespace sert::agents {
 
@@ -20,7 +21,12 @@ void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file) {
   file.metadata["cols"] = std::to_string(shape.cols);
   // Written only where it is set, so files of per-UAV networks read as before.
   if (shape.shared) file.metadata.insert_or_assign("shared_network", std::string("1"));
-  if (shape.shared && !shape.uav_id) file.metadata.insert_or_assign("uav_id_input", std::string("0"));
+  if (shape.shared && !shape.uav_id)
+    file.metadata.insert_or_assign("uav_id_input", std::string("0"));
+  if (shape.state_blocks > 0) {
+    file.metadata.insert_or_assign("mixer_state", std::string("summary"));
+    file.metadata.insert_or_assign("state_blocks", std::to_string(shape.state_blocks));
+  }
 }
 
 namespace {
@@ -52,15 +58,51 @@ bool CheckUavId(const LearnerShape& shape, const SafetensorsFile& file, const st
   const auto it = file.metadata.find("uav_id_input");
   const bool id = it == file.metadata.end() || it->second != "0";
   if (id != shape.uav_id) {
-    ThrowInput("{}: the file's shared network {} the UAV index as input, this learner's {} "
-               "(learner.uav_id_input = {})",
-               path, id ? "takes" : "does not take", shape.uav_id ? "does" : "does not",
-               shape.uav_id ? "true" : "false");
+    ThrowInput(
+        "{}: the file's shared network {} the UAV index as input, this learner's {} "
+        "(learner.uav_id_input = {})",
+        path, id ? "takes" : "does not take", shape.uav_id ? "does" : "does not",
+        shape.uav_id ? "true" : "false");
   }
   return id;
 }
 
+// The file's state blocks: 0 without the key (the grid's planes).
+int FileStateBlocks(const SafetensorsFile& file, const std::string& path) {
+  const auto it = file.metadata.find("mixer_state");
+  if (it == file.metadata.end()) return 0;
+  if (it->second != "summary") {
+    ThrowInput("{}: metadata 'mixer_state' = '{}' is not 'summary'", path, it->second);
+  }
+  return static_cast<int>(MetaInt(file, "state_blocks", path, 1, world::kMaxStateBlocks));
+}
+
+// The file's mixers read the state the learner's do.
+void CheckState(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path) {
+  const int blocks = FileStateBlocks(file, path);
+  if (blocks == shape.state_blocks) return;
+  auto name = [](int b) {
+    return b == 0 ? std::string("the grid (learner.mixer_state = \"grid\")")
+                  : fmt::format(
+                        "a summary of {0} x {0} blocks (learner.mixer_state = "
+                        "\"summary\", state_blocks = {0})",
+                        b);
+  };
+  ThrowInput("{}: the file's mixer reads {}, this learner's reads {}", path, name(blocks),
+             name(shape.state_blocks));
+}
+
 }  // namespace
+
+bool MixerFits(const SafetensorsFile& file, int rows, int cols, int uavs) {
+  auto meta = [&](const char* key) {
+    const auto it = file.metadata.find(key);
+    return it == file.metadata.end() ? std::string() : it->second;
+  };
+  if (meta("uavs") != std::to_string(uavs)) return false;
+  if (meta("mixer_state") == "summary") return true;
+  return meta("rows") == std::to_string(rows) && meta("cols") == std::to_string(cols);
+}
 
 void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
                         const std::string& path) {
@@ -71,6 +113,7 @@ void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
   CheckMeta(file, path, "cols", std::to_string(shape.cols));
   CheckShared(shape, file, path);
   CheckUavId(shape, file, path);
+  CheckState(shape, file, path);
 }
 
 bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path,
@@ -79,6 +122,7 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
   CheckMeta(file, path, "learner_algo", shape.algo);
   const bool shared = CheckShared(shape, file, path);
   CheckUavId(shape, file, path);
+  CheckState(shape, file, path);
   const int64_t uavs = MetaInt(file, "uavs", path, 1, 1 << 20);
   const int64_t rows = MetaInt(file, "rows", path, 1, 1 << 20);
   const int64_t cols = MetaInt(file, "cols", path, 1, 1 << 20);
@@ -97,7 +141,7 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
         "index as input)",
         path, uavs, uavs, shape.uavs, kSharedNetworkSlots);
   }
-  return same_grid && same_fleet;
+  return MixerFits(file, shape.rows, shape.cols, shape.uavs);
 }
 
 std::string Meta(const SafetensorsFile& file, const std::string& key, const std::string& path) {

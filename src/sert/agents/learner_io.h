@@ -21,21 +21,27 @@ struct LearnerShape {
   int rows = 0;
   int cols = 0;
   bool shared = false;
-  bool uav_id = true;  // a shared network's input holds the UAV's index one-hot
+  bool uav_id = true;    // a shared network's input holds the UAV's index one-hot
+  int state_blocks = 0;  // the mixers' state: 0 the grid's planes, G a summary of G × G blocks
 };
 
 void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file);
 // InputError naming `path` and the first key that differs.
 void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
                         const std::string& path);
-// Whether a model file of another grid or fleet can fly on `shape`'s: the format, the algorithm
-// and shared against per-UAV networks must agree (else InputError naming `path` and the key).
-// A grid may differ only where the observation's size does not depend on it (`size_free_grid`:
-// the window frame), a fleet size only with one network shared by the UAVs (its UAV one-hot
-// spans every slot). Returns true when grid and fleet are the file's own, so the mixer, whose
-// input is the whole grid and whose output is one weight per UAV, loads as well.
+// Whether a model file of another grid or fleet can fly on `shape`'s: the format, the algorithm,
+// shared against per-UAV networks and the mixers' state must agree (else InputError naming
+// `path` and the key). A grid may differ only where the observation's size does not depend on
+// it (`size_free_grid`: the window frame), a fleet size only with one network shared by the
+// UAVs (its UAV one-hot spans every slot). Returns whether the mixer loads as well
+// (MixerFits).
 bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path,
                     bool size_free_grid);
+
+// Whether the mixer of a model file with this metadata fits a learner of `rows` x `cols` cells
+// and `uavs` UAVs: its output is one weight per UAV, so the fleet must be the file's, and its
+// input is the whole grid unless the file's mixers read the summary state.
+bool MixerFits(const SafetensorsFile& file, int rows, int cols, int uavs);
 
 // A metadata value; InputError naming the key when it is missing.
 std::string Meta(const SafetensorsFile& file, const std::string& key, const std::string& path);

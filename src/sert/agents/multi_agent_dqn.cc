@@ -37,7 +37,7 @@ MultiAgentDqn::MultiAgentDqn(const LearnerConfig& cfg, const replay::ReplayConfi
       n_(world.num_uavs()),
       rows_(world.rows()),
       cols_(world.cols()),
-      state_size_(world::GlobalObsSize(rows_, cols_, n_)),
+      state_size_(world::GlobalObsSize(rows_, cols_, n_, cfg.State())),
       batch_(cfg.batch_size),
       union_cols_(UnionColumns(choices_.algo, cfg, n_)),
       tasks_(threads),
@@ -145,7 +145,10 @@ TrainStats MultiAgentDqn::PretrainStep(const replay::TransitionStore& store) {
 }
 
 void MultiAgentDqn::InitPrimaryFrom(const std::string& path) {
-  InitPrimaryFromFile(path, nets_);
+  if (InitFromFile(path, Shape(), nets_, acting_only_ ? nullptr : Mixer())) {
+    mixer_trained_ = true;
+    if (sert_) sert_->SyncCopies();
+  }
   if (average_) average_->Sync(nets_, Mixer());
 }
 

@@ -89,7 +89,14 @@ class MultiAgentDqn final : public Learner {
   static int TargetMax(const LearnerConfig& cfg, int uavs, int union_cols);
   static int OnlineMax(const LearnerConfig& cfg, int uavs, int union_cols);
   LearnerShape Shape() const {
-    return {cfg_.algo, n_, rows_, cols_, cfg_.shared_network, cfg_.uav_id_input};
+    const world::StateSpec state = cfg_.State();
+    return {cfg_.algo,
+            n_,
+            rows_,
+            cols_,
+            cfg_.shared_network,
+            cfg_.uav_id_input,
+            state.kind == world::StateKind::kSummary ? state.blocks : 0};
   }
   const MixerBundle* Mixer() const;
   MixerBundle* Mixer();

@@ -12,6 +12,7 @@ SertIntermediate::SertIntermediate(const LearnerConfig& cfg, nn::TdLoss loss, in
     : loss_(loss),
       uavs_(uavs),
       state_size_(state_size),
+      state_(cfg.State()),
       batch_(batch),
       sets_(column_sets),
       mixer_(MakeMixerBundle(Algo::kSert, cfg, uavs, state_size, column_sets * batch, seed)) {
@@ -45,7 +46,7 @@ void SertIntermediate::ComputeVInt(TaskRunner& tasks, const TransitionStore& sto
     const int offset = set * batch_;
     for (int c = 0; c < batch_; ++c) {
       store.EncodeGlobal(values.union_groups[static_cast<size_t>(offset + c)],
-                         su_.col(offset + c).data());
+                         su_.col(offset + c).data(), state_);
     }
     const auto w =
         target_copies_[static_cast<size_t>(set)]->ComputeWeights(su_.middleCols(offset, batch_));
@@ -63,7 +64,7 @@ double SertIntermediate::Update(const TransitionStore& store, std::span<const Sa
                                 long long step, bool want_dqs) {
   const int offset = values.union_count - batch_;
   for (int c = 0; c < batch_; ++c)
-    store.EncodeGlobal(joint[static_cast<size_t>(c)].id.group, s_.col(c).data());
+    store.EncodeGlobal(joint[static_cast<size_t>(c)].id.group, s_.col(c).data(), state_);
   for (int j = 0; j < uavs_; ++j) {
     for (int c = 0; c < batch_; ++c)
       qs_(j, c) = values.q[static_cast<size_t>(j)][static_cast<size_t>(c)];
@@ -92,7 +93,7 @@ double SertIntermediate::Update(const TransitionStore& store, std::span<const Sa
 void SertIntermediate::ViewWeights(const world::GlobalView& global, std::span<float> w) {
   SERT_CHECK(global.uavs == uavs_ && static_cast<int>(w.size()) >= uavs_);
   if (view_s_.rows() != state_size_) view_s_.resize(state_size_, 1);  // once
-  world::EncodeGlobal(global, view_s_.data());
+  world::EncodeGlobal(global, view_s_.data(), state_);
   const auto wts = static_cast<nn::SertMixer&>(*mixer_.online).ComputeWeights(view_s_);
   for (int i = 0; i < uavs_; ++i) w[static_cast<size_t>(i)] = wts(i, 0);
 }

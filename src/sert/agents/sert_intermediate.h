@@ -50,6 +50,7 @@ class SertIntermediate {
   nn::TdLoss loss_;
   int uavs_;
   int state_size_;
+  world::StateSpec state_;
   int batch_;
   int sets_;
   MixerBundle mixer_;

@@ -34,13 +34,15 @@ FaultTolerantPolicy::FaultTolerantPolicy(std::shared_ptr<agents::Learner> learne
                  l->config().algo, learner_->config().algo);
     }
   }
-  // SERT-DQN+ mixes with the intermediate network, whose input is the whole grid and whose
-  // output one weight per UAV: a model flown on another grid or fleet has none.
+  // SERT-DQN+ mixes with the intermediate network, whose output is one weight per UAV and whose
+  // input the whole grid (unless it reads the summary state): a model flown on another fleet,
+  // or on another grid with the grid's state, has none.
   auto needs_mixer = [&](const agents::Learner& l, int fleet) {
     if (mode_ != ExecutionMode::kPlus || l.MixerTrained()) return;
     ThrowInput(
         "sert-dqn+ needs the run's intermediate network for {} UAVs on this grid, and the run "
-        "trained it for another grid or fleet size: fly sert-dqn here, or train on this size",
+        "trained it for another grid or fleet size: fly sert-dqn here, train on this size, or "
+        "train with learner.mixer_state = \"summary\" (a mixer for any grid)",
         fleet);
   };
   needs_mixer(*learner_, learner_->num_uavs());

@@ -104,7 +104,9 @@ class TransitionStore {
   ObsKind kind() const { return kind_; }
   const world::ObsSpec& frame() const { return frame_; }
   int local_size() const { return world::LocalObsSize(rows_, cols_, frame_); }
-  int global_size() const { return world::GlobalObsSize(rows_, cols_, uavs_); }
+  int global_size(world::StateSpec spec = {}) const {
+    return world::GlobalObsSize(rows_, cols_, uavs_, spec);
+  }
   int64_t capacity_groups() const { return capacity_groups_; }
   // Groups that hold sampleable transitions: written, not final, next group written.
   int64_t num_transition_groups() const;
@@ -166,7 +168,7 @@ class TransitionStore {
 
   // Encoders into caller-owned buffers (no allocation).
   void EncodeLocal(int64_t group, int uav, float* out) const;
-  void EncodeGlobal(int64_t group, float* out) const;
+  void EncodeGlobal(int64_t group, float* out, world::StateSpec spec = {}) const;
   // Legal-move mask of UAV `uav` in the snapshot: env.LegalMask(uav) when it was taken
   // (off-grid moves masked, and known obstacles where the rules mask them).
   uint8_t LegalMask(int64_t group, int uav) const;

@@ -61,7 +61,7 @@ uint8_t TransitionStore::SafeMask(int64_t group, int uav) const {
   return world::SafeMoves(View(group, uav, others, targets, from), LegalMask(group, uav));
 }
 
-void TransitionStore::EncodeGlobal(int64_t group, float* out) const {
+void TransitionStore::EncodeGlobal(int64_t group, float* out, world::StateSpec spec) const {
   const Slot slot = Slot::Of(cells_, uavs_);
   // The UGV's merged CDM, rebuilt as the max over the alive UAVs' CDMs.
   uint8_t merged[kMaxCells];
@@ -84,7 +84,7 @@ void TransitionStore::EncodeGlobal(int64_t group, float* out) const {
   g.positions = positions;
   g.endurance_left = 1.0f - static_cast<float>(GetU16(Record(group, 0) + slot.step)) /
                                 static_cast<float>(max_steps_);
-  world::EncodeGlobal(g, out);
+  world::EncodeGlobal(g, out, spec);
 }
 
 }  // namespace sert::replay

@@ -5,6 +5,7 @@
 
 #include "sert/core/error.h"
 #include "sert/core/safetensors.h"
+#include "sert/agents/learner_io.h"
 #include "sert/train/checkpoint_check.h"
 #include "sert/train/memory_estimate.h"
 
@@ -29,18 +30,12 @@ std::shared_ptr<agents::Learner> LoadTrainedLearner(const std::string& run_dir,
   // the networks need, before the learner is built (train/checkpoint_check.h).
   const SafetensorsFile file = ReadSafetensors(model);
   CheckModel(file, model);
-  // On another grid or fleet the mixer, whose input is the whole grid, would hold no trained
-  // weights (LoadModel leaves it out), so the learner is built without it: on a large grid it
-  // would be most of the memory.
-  auto meta = [&](const char* key) {
-    const auto it = file.metadata.find(key);
-    return it == file.metadata.end() ? std::string() : it->second;
-  };
-  const bool own_size = meta("rows") == std::to_string(world.rows()) &&
-                        meta("cols") == std::to_string(world.cols()) &&
-                        meta("uavs") == std::to_string(world.num_uavs());
-  const agents::LearnerUse use = own_size ? agents::LearnerUse::kTrain : agents::LearnerUse::kAct;
-  CheckMemoryFits(run_cfg, world, /*with_replay=*/false, -1, /*with_mixer=*/own_size);
+  // Where the mixer does not fit (another fleet, or another grid for a mixer over the grid's
+  // planes) it would hold no trained weights (LoadModel leaves it out), so the learner is built
+  // without it: on a large grid it would be most of the memory.
+  const bool mixer_fits = agents::MixerFits(file, world.rows(), world.cols(), world.num_uavs());
+  const agents::LearnerUse use = mixer_fits ? agents::LearnerUse::kTrain : agents::LearnerUse::kAct;
+  CheckMemoryFits(run_cfg, world, /*with_replay=*/false, -1, /*with_mixer=*/mixer_fits);
   std::shared_ptr<agents::Learner> learner = agents::MakeLearner(
       run_cfg.learner, run_cfg.replay, world, static_cast<uint64_t>(run_cfg.train.seed), 1, use);
   learner->LoadModel(model);

@@ -28,7 +28,8 @@ MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, b
   const agents::Algo algo = agents::ParseChoices(lc).algo;
   const double n = world.num_uavs();
   const double in = world::LocalObsSize(world.rows(), world.cols(), lc.Frame());
-  const double state = world::GlobalObsSize(world.rows(), world.cols(), world.num_uavs());
+  const double state =
+      world::GlobalObsSize(world.rows(), world.cols(), world.num_uavs(), lc.State());
   const double batch = lc.batch_size;
   const double union_cols = (n + 1) * batch;
 

@@ -66,6 +66,18 @@ void RunConfig::Validate(const std::string& source) const {
         "learner.uav_id_input = false applies to one network shared by the UAVs: "
         "learner.shared_network must be true (per-UAV networks take no index)");
   }
+  if (l.mixer_state != "grid" &&
+      (lc.algo == agents::Algo::kMadqn || lc.algo == agents::Algo::kVdn)) {
+    fail(fmt::format(
+        "learner.mixer_state = \"{}\" is the input of a mixer network: learner.algo \"{}\" has "
+        "none (sert-dqn and qmix read it)",
+        l.mixer_state, l.algo));
+  }
+  if (l.state_blocks != 8 && l.mixer_state != "summary") {
+    fail(fmt::format(
+        "learner.state_blocks = {} applies to learner.mixer_state = \"summary\" (it is \"{}\")",
+        l.state_blocks, l.mixer_state));
+  }
   if (l.intermediate_n_step > 0 && lc.algo != agents::Algo::kSert) {
     fail(fmt::format(
         "learner.intermediate_n_step = {} applies to SERT-DQN's intermediate target only: "

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "sert/core/error.h"
 #include "sert/world/others_view.h"
 
 namespace sert::world {
@@ -134,7 +135,64 @@ void EncodeLocal(const LocalView& v, float* out) {
   out[kLocalPlanes * cells + 1] = v.connected ? 1.0f : 0.0f;
 }
 
-void EncodeGlobal(const GlobalView& g, float* out) {
+namespace {
+
+// The summary kind of EncodeGlobal (see observation.h).
+void EncodeSummary(const GlobalView& g, int blocks, float* out) {
+  SERT_CHECK(blocks >= 1 && blocks <= kMaxStateBlocks);
+  const int planes = blocks * blocks;
+  std::fill(out, out + 3 * planes, 0.0f);
+  float* left = out;
+  float* obstacle = out + planes;
+  float* uavs = out + 2 * planes;
+  int row_cells[kMaxStateBlocks] = {};
+  int col_cells[kMaxStateBlocks] = {};
+  for (int r = 0; r < g.rows; ++r) ++row_cells[r * blocks / g.rows];
+  for (int c = 0; c < g.cols; ++c) ++col_cells[c * blocks / g.cols];
+  int cells_left = 0;
+  for (int r = 0; r < g.rows; ++r) {
+    const int base = r * blocks / g.rows * blocks;
+    const uint8_t* row = g.cdm + r * g.cols;
+    for (int c = 0; c < g.cols; ++c) {
+      const int b = base + c * blocks / g.cols;
+      left[b] += row[c] == 0 ? 1.0f : 0.0f;
+      obstacle[b] += static_cast<float>(row[c] >> 1);
+      cells_left += row[c] == 0 ? 1 : 0;
+    }
+  }
+  for (int by = 0; by < blocks; ++by) {
+    for (int bx = 0; bx < blocks; ++bx) {
+      const int n = row_cells[by] * col_cells[bx];
+      if (n == 0) continue;
+      left[by * blocks + bx] /= static_cast<float>(n);
+      obstacle[by * blocks + bx] /= static_cast<float>(n);
+    }
+  }
+  float* slots = out + 3 * planes;
+  for (int j = 0; j < g.uavs; ++j) {
+    const Pos p = g.positions[j];
+    float* slot = slots + 3 * j;
+    if (!p.Valid()) {
+      slot[0] = slot[1] = slot[2] = 0.0f;
+      continue;
+    }
+    uavs[p.row * blocks / g.rows * blocks + p.col * blocks / g.cols] += 1.0f;
+    slot[0] = 1.0f;
+    slot[1] = (static_cast<float>(p.row) + 0.5f) / static_cast<float>(g.rows);
+    slot[2] = (static_cast<float>(p.col) + 0.5f) / static_cast<float>(g.cols);
+  }
+  float* scalars = slots + 3 * g.uavs;
+  scalars[0] = g.endurance_left;
+  scalars[1] = static_cast<float>(cells_left) / static_cast<float>(g.rows * g.cols);
+}
+
+}  // namespace
+
+void EncodeGlobal(const GlobalView& g, float* out, StateSpec spec) {
+  if (spec.kind == StateKind::kSummary) {
+    EncodeSummary(g, spec.blocks, out);
+    return;
+  }
   const int cells = g.rows * g.cols;
   std::fill(out, out + (g.uavs + 2) * cells, 0.0f);
   for (int j = 0; j < g.uavs; ++j) {

@@ -39,8 +39,15 @@
 //   both windows, and only the other UAVs inside it count for the share; the cells left
 //   beyond the crop enter its frontier search at its border, at a distance a guide of
 //   kGuideBlock-cell blocks estimates, so the move scalars still lead to far cells left.
-// Global state S (the UGV's), size (N + 2) * cells + 1: one position plane per UAV slot (zero
-// for a failed UAV), covered and obstacle planes of the merged CDM, endurance left.
+// Global state S (the UGV's), the mixers' input, in one of two kinds:
+//   grid (the paper's), size (N + 2) * cells + 1: one position plane per UAV slot (zero for a
+//     failed UAV), covered and obstacle planes of the merged CDM, endurance left;
+//   summary, size 3 G² + 3 N + 2 whatever the grid: the grid split into G × G blocks (row r
+//     in block r·G / rows, so a grid of fewer than G rows leaves some blocks empty), 3 planes
+//     of blocks: 0 share of the block's cells left to cover (neither covered nor known
+//     obstacle), 1 share known obstacle, 2 UAVs in the block (count); per UAV slot: alive,
+//     (row + 0.5) / rows, (col + 0.5) / cols (zeros for a failed UAV); scalars: endurance left,
+//     share of the grid's cells left. A mixer on it flies any grid (our addition).
 #pragma once
 
 #include <cstdint>
@@ -92,7 +99,18 @@ inline int LocalObsSize(int rows, int cols, ObsSpec spec = {}) {
   }
   return kLocalPlanes * LocalPlaneCells(rows, cols, spec.frame) + kLocalScalars;
 }
-inline int GlobalObsSize(int rows, int cols, int uavs) { return (uavs + 2) * rows * cols + 1; }
+enum class StateKind : uint8_t { kGrid, kSummary };
+inline constexpr int kMaxStateBlocks = 32;
+struct StateSpec {
+  StateKind kind = StateKind::kGrid;
+  int blocks = 8;  // G of the summary (ignored by the grid kind)
+  bool operator==(const StateSpec&) const = default;
+};
+
+inline int GlobalObsSize(int rows, int cols, int uavs, StateSpec spec = {}) {
+  if (spec.kind == StateKind::kSummary) return 3 * spec.blocks * spec.blocks + 3 * uavs + 2;
+  return (uavs + 2) * rows * cols + 1;
+}
 
 // What one UAV's local observation is made of. Pointers are borrowed.
 struct LocalView {
@@ -159,6 +177,7 @@ void EncodeWindowWholeGrid(const LocalView& view, float* out);
 // reachable and on known obstacles. `dist` holds rows * cols entries. (The window frame's
 // frontier plane.)
 void FrontierDistances(int rows, int cols, const uint8_t* cdm, int* dist);
-void EncodeGlobal(const GlobalView& view, float* out);
+// Writes GlobalObsSize(view.rows, view.cols, view.uavs, spec) floats.
+void EncodeGlobal(const GlobalView& view, float* out, StateSpec spec = {});
 
 }  // namespace sert::world
