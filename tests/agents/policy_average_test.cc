@@ -192,7 +192,7 @@ TEST_P(AveragePerAlgo, LoadingAModelRestartsTheAverageThere) {
   EXPECT_TRUE(Slurp(again) == Slurp(model)) << GetParam();
 
   const auto started = MakeOne(Averaging(GetParam(), 0.1), *pg.world, 99);
-  started->InitPrimaryFrom(model);
+  started->InitFrom(model);
   started->SaveModel(again, {});
   const auto want = ModelTensors(model);
   for (const auto& [name, values] : ModelTensors(again)) {

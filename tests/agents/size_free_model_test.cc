@@ -186,7 +186,7 @@ TEST(SizeFreeModel, ASummaryMixerFliesAnotherGridAndWeighsItsUavsAsTrained) {
 
   // A curriculum's start (train.init_from) takes the mixer too.
   const auto curriculum = MakeLearner(SummaryConfig(), TinyReplay(), *large, 5, 1);
-  curriculum->InitPrimaryFrom(model);
+  curriculum->InitFrom(model);
   EXPECT_TRUE(curriculum->MixerTrained());
   EXPECT_EQ(WeightsOnAScaledView(*curriculum, 12), want);
 
@@ -231,8 +231,15 @@ TEST(SizeFreeModel, AMixerOfTheOtherStateIsRefusedNamingBoth) {
   const auto large = testing::MakeTestWorld(12, 12, 3);
   const auto fresh = MakeLearner(SummaryConfig(), TinyReplay(), *large, 5, 1);
   const auto w0 = WeightsOnAScaledView(*fresh, 12);
-  fresh->InitPrimaryFrom(grid);
+  fresh->InitFrom(grid);
   EXPECT_EQ(WeightsOnAScaledView(*fresh, 12), w0);
+  // ... and so does a mixer of another width.
+  LearnerConfig wider = SummaryConfig();
+  wider.mixer_hidden = 24;
+  const auto other_width = MakeLearner(wider, TinyReplay(), *large, 5, 1);
+  const auto w1 = WeightsOnAScaledView(*other_width, 12);
+  other_width->InitFrom(summary);
+  EXPECT_EQ(WeightsOnAScaledView(*other_width, 12), w1);
 }
 
 }  // namespace

@@ -88,9 +88,11 @@ class Learner {
   virtual PhaseTimes phase_times() const = 0;
 
   // Copies the primary networks of another run's model (a curriculum: a window-frame shared
-  // network trained on a small grid carries on to a larger one); targets follow. InputError
-  // naming the file when its primary networks do not have this learner's layout.
-  virtual void InitPrimaryFrom(const std::string& model_path) = 0;
+  // network trained on a small grid carries on to a larger one), and its mixer where that fits
+  // (the same algorithm, state and fleet, and the grid unless the state is the summary);
+  // targets follow. InputError naming the file when its primary networks do not have this
+  // learner's layout.
+  virtual void InitFrom(const std::string& model_path) = 0;
 
   // The trained model (all online networks) as safetensors with metadata.
   virtual void SaveModel(const std::string& path,

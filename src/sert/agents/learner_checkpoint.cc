@@ -70,6 +70,11 @@ bool InitFromFile(const std::string& path, const LearnerShape& shape, PrimaryNet
       !MixerFits(file, shape.rows, shape.cols, shape.uavs)) {
     return false;
   }
+  // A mixer of another width (learner.mixer_hidden, qmix_embed) stays as initialised.
+  for (const auto& t : mixer->store->Tensors()) {
+    const auto found = file.tensors.find("mixer." + t.name);
+    if (found == file.tensors.end() || found->second.shape != t.shape) return false;
+  }
   nn::CopyParams(file, "mixer.", path, *mixer->store);
   nn::HardUpdate(*mixer->store, *mixer->target_store);
   return true;

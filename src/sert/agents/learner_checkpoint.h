@@ -35,7 +35,8 @@ std::map<std::string, std::string> LoadModelFile(const std::string& path, const 
                                                  bool size_free_grid, bool* mixer_loaded);
 // A curriculum's start from another run's model: its primary networks (the files must agree on
 // shared against per-UAV networks), and its mixer where one is given and the file's is of the
-// same algorithm and state and fits (MixerFits, learner_io.h); returns whether the mixer loaded.
+// same algorithm, state and layout and fits (MixerFits, learner_io.h); returns whether the
+// mixer loaded.
 bool InitFromFile(const std::string& path, const LearnerShape& shape, PrimaryNetworks& nets,
                   MixerBundle* mixer);
 

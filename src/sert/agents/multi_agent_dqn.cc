@@ -144,7 +144,7 @@ TrainStats MultiAgentDqn::PretrainStep(const replay::TransitionStore& store) {
   return Step(store, nullptr, /*demo_only=*/true);
 }
 
-void MultiAgentDqn::InitPrimaryFrom(const std::string& path) {
+void MultiAgentDqn::InitFrom(const std::string& path) {
   if (InitFromFile(path, Shape(), nets_, acting_only_ ? nullptr : Mixer())) {
     mixer_trained_ = true;
     if (sert_) sert_->SyncCopies();

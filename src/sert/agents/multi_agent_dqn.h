@@ -68,7 +68,7 @@ class MultiAgentDqn final : public Learner {
 
   TrainStats TrainStep(const replay::TransitionStore& store, const Env& env) override;
   TrainStats PretrainStep(const replay::TransitionStore& store) override;
-  void InitPrimaryFrom(const std::string& path) override;
+  void InitFrom(const std::string& path) override;
 
   // ---- persistence (learner_checkpoint.h) ----
   void SaveModel(const std::string& path,

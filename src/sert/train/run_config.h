@@ -3,7 +3,7 @@
 // resolved config is saved in every run directory. Parameters of [train]:
 //   episodes = 3000 (paper §5.1), seed = 0, threads = 2 (results do not depend on it),
 //   checkpoint_every = 250 episodes, init_from = "" (a model.safetensors, or a run directory,
-//   whose primary networks start this run: a curriculum, agents::Learner::InitPrimaryFrom)
+//   whose networks start this run: a curriculum, agents::Learner::InitFrom)
 #pragma once
 
 #include <cstdint>
@@ -38,7 +38,8 @@ struct TrainConfig {
     v.Field("checkpoint_every", checkpoint_every, "episodes between checkpoints",
             config::Range{1, 1e9});
     v.Field("init_from", init_from,
-            "model file or run directory whose primary networks start this run (curriculum)");
+            "model file or run directory whose networks start this run (curriculum; the mixer "
+            "where it fits)");
     v.Optional("midmission_rate", midmission_rate, 0.0,
                "share of training episodes that start mid-mission, part of the map covered",
                config::Range{0, 1});

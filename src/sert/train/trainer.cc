@@ -122,7 +122,7 @@ TrainOutcome Train(const RunConfig& cfg, const std::string& config_base_dir,
     // A model whose primary networks do not fit this run fails now, before anything is written.
     auto world = world::World::Make(resolved.scenario);
     agents::MakeLearner(resolved.learner, resolved.replay, *world, 0, 1)
-        ->InitPrimaryFrom(resolved.train.init_from);
+        ->InitFrom(resolved.train.init_from);
   }
   {
     const auto world = world::World::Make(resolved.scenario);

@@ -54,7 +54,7 @@ void TrainingLoop::StartFresh() {
   WriteRunJson(run_dir_, cfg_, *world_, "running", loop_);
   const auto t0 = std::chrono::steady_clock::now();
   // ---- curriculum: start from another run's primary networks ----
-  if (!cfg_.train.init_from.empty()) learner_->InitPrimaryFrom(cfg_.train.init_from);
+  if (!cfg_.train.init_from.empty()) learner_->InitFrom(cfg_.train.init_from);
   // ---- demonstrations (DQfD): planner episodes pinned in the replay, then pre-training ----
   RecordDemonstrations(cfg_.learner, world_, static_cast<uint64_t>(cfg_.train.seed), store_);
   for (int k = 0; k < cfg_.learner.pretrain_steps; ++k) learner_->PretrainStep(store_);
