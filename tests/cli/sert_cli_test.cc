@@ -339,6 +339,25 @@ TEST_F(SertCli, TheGeneralModelFliesGeneratedLayoutsWithTheLoopGuard) {
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
 }
 
+TEST_F(SertCli, TheGeneralModelFliesSertDqnPlusOnAGridItNeverSaw) {
+  // models/general's mixer reads the summary state (learner.mixer_state = "summary"), so
+  // SERT-DQN+ keeps its intermediate network on 40 x 40 offices under comm loss; the grid-state
+  // models/paper-large is refused there (AWindowModelFliesAnotherMapButSertDqnPlusNeedsItsOwnSize).
+  const std::string dir = std::string(SERT_SOURCE_DIR) + "/models/general";
+  ASSERT_EQ(Run(fmt::format("eval --run {} --preset paper-large --set area.width_m=8000 "
+                            "--set area.height_m=8000 --set fleet.endurance_s=40000 "
+                            "--set map.generator='\"offices\"' --set map.generator_density=0.25 "
+                            "--set map.obstacles=0 --set faults.random_comm_loss_rate=0.1 "
+                            "--set faults.random_comm_loss_min_steps=5 "
+                            "--set faults.random_comm_loss_max_steps=15 --algo sert-dqn+ "
+                            "--loop-guard --episodes 2 --seed 3 --out plus40",
+                            dir)),
+            0)
+      << err_;
+  EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
+  EXPECT_THAT(Slurp(dir_ / "plus40" / "summary.json"), HasSubstr("\"policy\": \"sert-dqn+\""));
+}
+
 TEST_F(SertCli, TheIndexFreeGeneralModelFliesALargerFleetOnALargerGrid) {
   // models/general-anon (learner.uav_id_input = false, trained with 5 UAVs on 15 x 15 and
   // 25 x 25) flies 12 UAVs on 90 x 90 cells: built for acting (no mixer), the window frame on a
