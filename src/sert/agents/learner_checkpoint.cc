@@ -60,12 +60,7 @@ bool InitFromFile(const std::string& path, const LearnerShape& shape, PrimaryNet
   nets.HardSyncTargets();
   if (mixer == nullptr || !mixer->has_params()) return false;
   const auto algo = file.metadata.find("learner_algo");
-  const auto state = file.metadata.find("mixer_state");
-  const bool summary = state != file.metadata.end() && state->second == "summary";
-  const auto blocks = file.metadata.find("state_blocks");
-  const bool same_state = summary ? blocks != file.metadata.end() &&
-                                        blocks->second == std::to_string(shape.state_blocks)
-                                  : shape.state_blocks == 0;
+  const bool same_state = MixerStateBlocks(file, path) == shape.state_blocks;
   if (algo == file.metadata.end() || algo->second != shape.algo || !same_state ||
       !MixerFits(file, shape.rows, shape.cols, shape.uavs)) {
     return false;

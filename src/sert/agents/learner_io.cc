@@ -67,19 +67,9 @@ bool CheckUavId(const LearnerShape& shape, const SafetensorsFile& file, const st
   return id;
 }
 
-// The file's state blocks: 0 without the key (the grid's planes).
-int FileStateBlocks(const SafetensorsFile& file, const std::string& path) {
-  const auto it = file.metadata.find("mixer_state");
-  if (it == file.metadata.end()) return 0;
-  if (it->second != "summary") {
-    ThrowInput("{}: metadata 'mixer_state' = '{}' is not 'summary'", path, it->second);
-  }
-  return static_cast<int>(MetaInt(file, "state_blocks", path, 1, world::kMaxStateBlocks));
-}
-
 // The file's mixers read the state the learner's do.
 void CheckState(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path) {
-  const int blocks = FileStateBlocks(file, path);
+  const int blocks = MixerStateBlocks(file, path);
   if (blocks == shape.state_blocks) return;
   auto name = [](int b) {
     return b == 0 ? std::string("the grid (learner.mixer_state = \"grid\")")
@@ -93,6 +83,15 @@ void CheckState(const LearnerShape& shape, const SafetensorsFile& file, const st
 }
 
 }  // namespace
+
+int MixerStateBlocks(const SafetensorsFile& file, const std::string& path) {
+  const auto it = file.metadata.find("mixer_state");
+  if (it == file.metadata.end()) return 0;
+  if (it->second != "summary") {
+    ThrowInput("{}: metadata 'mixer_state' = '{}' is not 'summary'", path, it->second);
+  }
+  return static_cast<int>(MetaInt(file, "state_blocks", path, 1, world::kMaxStateBlocks));
+}
 
 bool MixerFits(const SafetensorsFile& file, int rows, int cols, int uavs) {
   auto meta = [&](const char* key) {

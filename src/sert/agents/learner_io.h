@@ -42,6 +42,9 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
 // and `uavs` UAVs: its output is one weight per UAV, so the fleet must be the file's, and its
 // input is the whole grid unless the file's mixers read the summary state.
 bool MixerFits(const SafetensorsFile& file, int rows, int cols, int uavs);
+// The file's mixer state as LearnerShape::state_blocks: 0 without the key (the grid's planes);
+// InputError naming `path` for a value that is not a summary of 1–32 blocks.
+int MixerStateBlocks(const SafetensorsFile& file, const std::string& path);
 
 // A metadata value; InputError naming the key when it is missing.
 std::string Meta(const SafetensorsFile& file, const std::string& key, const std::string& path);
