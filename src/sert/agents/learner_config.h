@@ -171,7 +171,7 @@ struct LearnerConfig {
   bool shared_network = false;
   bool uav_id_input = true;
   std::string mixer_state = "grid";
-  int state_blocks = 8;
+  int state_blocks = world::kDefaultStateBlocks;
   int n_step = 1;
   std::string demonstrations = "none";
   std::string teacher_run;
@@ -247,7 +247,7 @@ struct LearnerConfig {
                      "summary (state_blocks^2 blocks and the UAVs' positions, so the mixer flies "
                      "any grid)",
                      kMixerStateNames);
-    v.Optional("state_blocks", state_blocks, 8,
+    v.Optional("state_blocks", state_blocks, world::kDefaultStateBlocks,
                "mixer_state = summary: blocks per side of the state's block planes",
                Range{1, world::kMaxStateBlocks});
     v.Field("n_step", n_step, "n-step returns in the primary and intermediate targets",

@@ -104,9 +104,7 @@ class TransitionStore {
   ObsKind kind() const { return kind_; }
   const world::ObsSpec& frame() const { return frame_; }
   int local_size() const { return world::LocalObsSize(rows_, cols_, frame_); }
-  int global_size(world::StateSpec spec = {}) const {
-    return world::GlobalObsSize(rows_, cols_, uavs_, spec);
-  }
+  int global_size() const { return world::GlobalObsSize(rows_, cols_, uavs_); }
   int64_t capacity_groups() const { return capacity_groups_; }
   // Groups that hold sampleable transitions: written, not final, next group written.
   int64_t num_transition_groups() const;

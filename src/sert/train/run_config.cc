@@ -66,14 +66,15 @@ void RunConfig::Validate(const std::string& source) const {
         "learner.uav_id_input = false applies to one network shared by the UAVs: "
         "learner.shared_network must be true (per-UAV networks take no index)");
   }
-  if (l.mixer_state != "grid" &&
+  const world::StateSpec state = l.State();
+  if (state.kind != world::StateKind::kGrid &&
       (lc.algo == agents::Algo::kMadqn || lc.algo == agents::Algo::kVdn)) {
     fail(fmt::format(
         "learner.mixer_state = \"{}\" is the input of a mixer network: learner.algo \"{}\" has "
         "none (sert-dqn and qmix read it)",
         l.mixer_state, l.algo));
   }
-  if (l.state_blocks != 8 && l.mixer_state != "summary") {
+  if (state.blocks != world::kDefaultStateBlocks && state.kind != world::StateKind::kSummary) {
     fail(fmt::format(
         "learner.state_blocks = {} applies to learner.mixer_state = \"summary\" (it is \"{}\")",
         l.state_blocks, l.mixer_state));

@@ -101,9 +101,10 @@ inline int LocalObsSize(int rows, int cols, ObsSpec spec = {}) {
 }
 enum class StateKind : uint8_t { kGrid, kSummary };
 inline constexpr int kMaxStateBlocks = 32;
+inline constexpr int kDefaultStateBlocks = 8;
 struct StateSpec {
   StateKind kind = StateKind::kGrid;
-  int blocks = 8;  // G of the summary (ignored by the grid kind)
+  int blocks = kDefaultStateBlocks;  // G of the summary (ignored by the grid kind)
   bool operator==(const StateSpec&) const = default;
 };
 
