@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 
 #include "sert/core/error.h"
 #include "sert/planners/rollout.h"
@@ -45,6 +46,21 @@ class CheckedPolicy : public world::Policy {
  private:
   world::Policy& inner_;
 };
+
+// A 2-episode tiny run of one window-frame network shared by the UAVs, with `tweak` applied to
+// its learner, trained under `tmp`; returns its config as read back, and the directory in `run`.
+RunConfig TrainSharedWindowRun(TempDir& tmp,
+                               const std::function<void(agents::LearnerConfig&)>& tweak,
+                               std::string& run) {
+  RunConfig cfg = TinyRun("sert-dqn");
+  cfg.train.episodes = 2;
+  cfg.learner.observation = "window";
+  cfg.learner.shared_network = true;
+  tweak(cfg.learner);
+  run = tmp.Sub("run");
+  Train(cfg, "", run, Quiet());
+  return ReadRunConfig(run);
+}
 
 TEST(EvaluateTest, TrainedRunRollsOutThroughTheRunner) {
   TempDir tmp;
@@ -112,14 +128,9 @@ TEST(EvaluateTest, AnIndexFreeWindowModelFliesAGridAndFleetItNeverSaw) {
   // Trained on 4 x 4 with 2 UAVs; flown on 70 x 70 with 20: the learner is built for acting
   // (no mixer: it would read the whole grid) and every UAV moves legally.
   TempDir tmp;
-  RunConfig cfg = TinyRun("sert-dqn");
-  cfg.train.episodes = 2;
-  cfg.learner.observation = "window";
-  cfg.learner.shared_network = true;
-  cfg.learner.uav_id_input = false;
-  const std::string run = tmp.Sub("run");
-  Train(cfg, "", run, Quiet());
-  const RunConfig back = ReadRunConfig(run);
+  std::string run;
+  const RunConfig back = TrainSharedWindowRun(
+      tmp, [](agents::LearnerConfig& l) { l.uav_id_input = false; }, run);
   world::ScenarioConfig large = back.scenario;
   large.area.width_m = large.area.height_m = 70 * large.area.cell_m;
   large.fleet.uavs = 20;
@@ -145,15 +156,14 @@ TEST(EvaluateTest, ASummaryStateModelFliesSertDqnPlusOnAGridItNeverSaw) {
   // trained on the tiny grid keeps its intermediate network on 12 x 12 and SERT-DQN+ flies
   // there under comm loss (with the grid's state it is refused, the next test's first case).
   TempDir tmp;
-  RunConfig cfg = TinyRun("sert-dqn");
-  cfg.train.episodes = 2;
-  cfg.learner.observation = "window";
-  cfg.learner.shared_network = true;
-  cfg.learner.mixer_state = "summary";
-  cfg.learner.state_blocks = 4;
-  const std::string run = tmp.Sub("run");
-  Train(cfg, "", run, Quiet());
-  const RunConfig back = ReadRunConfig(run);
+  std::string run;
+  const RunConfig back = TrainSharedWindowRun(
+      tmp,
+      [](agents::LearnerConfig& l) {
+        l.mixer_state = "summary";
+        l.state_blocks = 4;
+      },
+      run);
   EXPECT_EQ(back.learner.mixer_state, "summary");
   world::ScenarioConfig large = back.scenario;
   large.area.width_m = large.area.height_m = 12 * large.area.cell_m;
