@@ -3,10 +3,14 @@
 // grid (the window frame's size does not depend on it) and, shared by the UAVs, for another
 // fleet; the mixer, which reads the whole grid and weighs each UAV, does not, and
 // MixerTrained() says so — unless it reads the summary state (learner.mixer_state), whose size
-// does not depend on the grid: then it loads on any grid with the model's fleet. Models whose
+// does not depend on the grid: then it loads on any grid with the model's fleet, and with
+// per-UAV weights (learner.mixer_per_uav) on any fleet as well. Models whose
 // observation covers the whole grid, or per-UAV networks of another fleet, stay refused with a
 // message naming the file and the size.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
 
 #include "agents_test_util.h"
 #include "sert/core/error.h"
@@ -129,8 +133,9 @@ TEST(SizeFreeModel, WholeGridObservationsAndPerUavNetworksKeepTheirSize) {
 
 // The mixer's weights of a view of `rows` x `cols` whose map is a 4 x 4 pattern scaled up by
 // rows / 4, with UAVs at the centres of the pattern's cells (0, 1), (3, 2) and (2, 0): the same
-// summary state at every scale (world/global_summary_test.cc).
-std::array<float, 3> WeightsOnAScaledView(Learner& l, int rows) {
+// summary state at every scale (world/global_summary_test.cc). A fleet of more than 3 has its
+// other slots failed.
+std::vector<float> WeightsOnAScaledView(Learner& l, int rows, int uavs = 3) {
   const int k = rows / 4;
   const uint8_t pattern[16] = {1, 0, 2, 0, 0, 1, 1, 0, 2, 2, 0, 1, 0, 0, 0, 0};
   std::vector<uint8_t> cdm(static_cast<size_t>(rows * rows));
@@ -141,19 +146,21 @@ std::array<float, 3> WeightsOnAScaledView(Learner& l, int rows) {
   auto at = [&](int r, int c) {
     return world::Pos{static_cast<int16_t>(k * r + k / 2), static_cast<int16_t>(k * c + k / 2)};
   };
-  const world::Pos positions[3] = {at(0, 1), at(3, 2), at(2, 0)};
+  std::vector<world::Pos> positions(static_cast<size_t>(uavs), world::kNoPos);
+  const world::Pos flying[3] = {at(0, 1), at(3, 2), at(2, 0)};
+  for (int i = 0; i < std::min(uavs, 3); ++i) positions[static_cast<size_t>(i)] = flying[i];
   world::GlobalView g;
   g.rows = g.cols = rows;
-  g.uavs = 3;
+  g.uavs = uavs;
   g.cdm = cdm.data();
-  g.positions = positions;
+  g.positions = positions.data();
   world::LocalView v;
   v.rows = v.cols = rows;
   v.cdm = cdm.data();
   v.self = positions[0];
   const int net = 0;
   std::array<float, 4> q{};
-  std::array<float, 3> w{};
+  std::vector<float> w(static_cast<size_t>(uavs));
   EXPECT_TRUE(l.ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1),
                            &g, std::span<std::array<float, 4>>(&q, 1), w));
   return w;
@@ -240,6 +247,69 @@ TEST(SizeFreeModel, AMixerOfTheOtherStateIsRefusedNamingBoth) {
   const auto w1 = WeightsOnAScaledView(*other_width, 12);
   other_width->InitFrom(summary);
   EXPECT_EQ(WeightsOnAScaledView(*other_width, 12), w1);
+}
+
+LearnerConfig PerUavConfig() {
+  LearnerConfig cfg = SummaryConfig();
+  cfg.uav_id_input = false;
+  cfg.mixer_per_uav = true;
+  return cfg;
+}
+
+TEST(SizeFreeModel, APerUavMixerFliesAnyFleetAndWeighsEachUavByItsOwnSlot) {
+  const auto small = testing::MakeTestWorld(4, 4, 3);
+  const auto trained = MakeLearner(PerUavConfig(), TinyReplay(), *small, 7, 1);
+  TempDir dir;
+  const std::string model = dir.Sub("model.safetensors");
+  trained->SaveModel(model, {});
+  const auto want = WeightsOnAScaledView(*trained, 4);
+
+  // Five UAVs on 12 x 12, two of them failed: the mixer loads, and the three flying UAVs weigh
+  // as the trained fleet's three do (a failed slot adds nothing to the blocks).
+  const auto five = testing::MakeTestWorld(12, 12, 5);
+  const auto flown = MakeLearner(PerUavConfig(), TinyReplay(), *five, 99, 1);
+  flown->LoadModel(model);
+  EXPECT_TRUE(flown->MixerTrained());
+  const auto got = WeightsOnAScaledView(*flown, 12, 5);
+  EXPECT_EQ(std::vector<float>(got.begin(), got.begin() + 3), want);
+  EXPECT_EQ(got[3], got[4]);  // two failed slots read the same input
+
+  // A curriculum's start on another fleet takes the mixer too, and so does a smaller fleet.
+  const auto curriculum = MakeLearner(PerUavConfig(), TinyReplay(), *five, 5, 1);
+  curriculum->InitFrom(model);
+  EXPECT_TRUE(curriculum->MixerTrained());
+  EXPECT_EQ(WeightsOnAScaledView(*curriculum, 12, 5), got);
+  const auto two = testing::MakeTestWorld(8, 8, 2);
+  const auto smaller = MakeLearner(PerUavConfig(), TinyReplay(), *two, 1, 1);
+  smaller->LoadModel(model);
+  EXPECT_TRUE(smaller->MixerTrained());
+
+  // The fleet's mixer and the per-UAV one refuse each other's files, naming both.
+  const std::string fleet = dir.Sub("fleet.safetensors");
+  LearnerConfig fleet_cfg = PerUavConfig();
+  fleet_cfg.mixer_per_uav = false;
+  MakeLearner(fleet_cfg, TinyReplay(), *small, 1, 1)->SaveModel(fleet, {});
+  const struct {
+    LearnerConfig cfg;
+    std::string file, message;
+  } cases[] = {
+      {fleet_cfg, model,
+       "the file's mixer gives each UAV's weight from its own slot, this learner's the fleet's "
+       "at once (learner.mixer_per_uav = false)"},
+      {PerUavConfig(), fleet,
+       "the file's mixer gives the fleet's weights at once, this learner's each UAV's from its "
+       "own slot (learner.mixer_per_uav = true)"},
+  };
+  for (const auto& c : cases) {
+    try {
+      MakeLearner(c.cfg, TinyReplay(), *small, 1, 1)->LoadModel(c.file);
+      ADD_FAILURE() << "no error for " << c.file;
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(c.file), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.message), std::string::npos) << msg;
+    }
+  }
 }
 
 }  // namespace

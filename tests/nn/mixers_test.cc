@@ -43,6 +43,50 @@ TEST(SertMixer, GradientsMatchFiniteDifferences) {
   CheckMixerGradients(mixer, &store, 6, 1);
 }
 
+// Per-UAV weights: a state of head 4, 3 slots of 2 and tail 1; the hypernetwork reads 7.
+TEST(SertMixer, PerAgentGradientsMatchFiniteDifferences) {
+  ParamStore store;
+  SertMixer mixer(store, "mix", 3, 4 + 3 * 2 + 1, 8, 5,
+                  {.hidden = 16, .per_agent_offset = 4, .per_agent_width = 2});
+  EXPECT_EQ(mixer.Hypernet().Sizes(), (std::vector<int>{7, 16, 16, 1}));
+  CheckMixerGradients(mixer, &store, 6, 1);
+}
+
+// Each UAV's weight is the one network on (head, its slot, tail): the same parameters weigh a
+// fleet of 2 as they weigh those two slots in a fleet of 4, and swapping two slots swaps their
+// weights.
+TEST(SertMixer, PerAgentWeightsReadOnlyTheirOwnSlot) {
+  const int head = 5, p = 3, tail = 2, batch = 4;
+  const SertMixerOptions o{.hidden = 16, .per_agent_offset = head, .per_agent_width = p};
+  ParamStore store4, store2;
+  SertMixer four(store4, "mix", 4, head + 4 * p + tail, batch, 11, o);
+  SertMixer two(store2, "mix", 2, head + 2 * p + tail, batch, 11, o);
+  ASSERT_EQ(store4.Values(), store2.Values());  // parameters do not depend on the fleet
+  Rng rng(12);
+  const Matrix s4 = RandomMatrix(head + 4 * p + tail, batch, rng);
+  Matrix s2(head + 2 * p + tail, batch);
+  s2.topRows(head) = s4.topRows(head);
+  s2.middleRows(head, p) = s4.middleRows(head + 1 * p, p);      // slot 1
+  s2.middleRows(head + p, p) = s4.middleRows(head + 3 * p, p);  // slot 3
+  s2.bottomRows(tail) = s4.bottomRows(tail);
+  const Matrix w4 = four.ComputeWeights(s4);
+  const Matrix w2 = two.ComputeWeights(s2);
+  EXPECT_EQ(Matrix(w2.row(0)), Matrix(w4.row(1)));
+  EXPECT_EQ(Matrix(w2.row(1)), Matrix(w4.row(3)));
+  Matrix swapped = s4;
+  swapped.middleRows(head, p) = s4.middleRows(head + 2 * p, p);
+  swapped.middleRows(head + 2 * p, p) = s4.middleRows(head, p);
+  const Matrix ws = four.ComputeWeights(swapped);
+  EXPECT_EQ(Matrix(ws.row(0)), Matrix(w4.row(2)));
+  EXPECT_EQ(Matrix(ws.row(2)), Matrix(w4.row(0)));
+  EXPECT_EQ(Matrix(ws.row(1)), Matrix(w4.row(1)));
+  // Q_tot = Σ_i w_i q_i with these weights, w ≥ 0.
+  const Matrix qs = RandomMatrix(4, batch, rng, 2.0f);
+  const Matrix qtot = four.Forward(qs, s4);
+  EXPECT_TRUE(qtot.isApprox((w4.array() * qs.array()).colwise().sum().matrix(), 1e-6f));
+  EXPECT_GE(w4.minCoeff(), 0.0f);
+}
+
 TEST(QmixMixer, GradientsMatchFiniteDifferences) {
   ParamStore store;
   QmixMixer mixer(store, "mix", 3, 7, 8, 6, /*embed=*/5);

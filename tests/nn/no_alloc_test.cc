@@ -164,12 +164,17 @@ TEST(NoAllocation, MixersForwardBackward) {
   SertMixer sert(store, "sert", n, s, batch, 1);
   QmixMixer qmix(store, "qmix", n, s, batch, 2);
   VdnMixer vdn(n, s, batch);
+  // Per-UAV weights over a summary-like layout: 3·8² blocks, N slots of 3, 2 scalars.
+  const int head = 192, s_per = head + 3 * n + 2;
+  SertMixer per_uav(store, "per_uav", n, s_per, batch, 4,
+                    {.per_agent_offset = head, .per_agent_width = 3});
   Adam adam(store, {.group_lr = sert.GroupLearningRates()});
   Rng rng(3);
   const Matrix qs = RandomMatrix(n, batch, rng);
   const Matrix state = RandomPlanes(s, batch, 0.1, rng);
   const Matrix dense_state = RandomMatrix(s, batch, rng);
   const Matrix g = RandomMatrix(1, batch, rng);
+  const Matrix summary = RandomMatrix(s_per, batch, rng);
   auto step = [&] {
     store.ZeroGrad();
     for (Mixer* m : std::initializer_list<Mixer*>{&sert, &qmix, &vdn}) {
@@ -179,6 +184,9 @@ TEST(NoAllocation, MixersForwardBackward) {
     sert.Forward(qs, dense_state);  // the dense path of the 256-wide hypernetwork
     sert.Backward(g);
     sert.ComputeWeights(state);
+    per_uav.Forward(qs, summary);
+    per_uav.Backward(g);
+    per_uav.ComputeWeights(summary.leftCols(1));
     adam.Step();
   };
   step();

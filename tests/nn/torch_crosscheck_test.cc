@@ -272,6 +272,20 @@ TEST_F(TorchCrossCheck, SertMixerWithTwoLearningRates) {
              {.group_lr = mixer.GroupLearningRates(3e-4f, 8e-4f)}, 8e-4);
 }
 
+// Per-UAV weights over a summary-like state: 3·4² blocks, 3 slots of 3, 2 scalars.
+TEST_F(TorchCrossCheck, SertMixerWithPerAgentWeights) {
+  const int n = 3, head = 48, p = 3, s = head + n * p + 2;
+  ParamStore store;
+  SertMixer mixer(store, "mix", n, s, kBatch, 46, {.per_agent_offset = head, .per_agent_width = p});
+  CheckMixer("sert_per_agent", mixer, store,
+             {{"case", "sert_per_agent"},
+              {"lr_hidden", "0.0003"},
+              {"lr_output", "0.0008"},
+              {"head", std::to_string(head)},
+              {"width", std::to_string(p)}},
+             {.group_lr = mixer.GroupLearningRates(3e-4f, 8e-4f)}, 8e-4);
+}
+
 TEST_F(TorchCrossCheck, QmixMixer) {
   const int n = 3, s = (n + 2) * 25 + 1;
   ParamStore store;

@@ -74,6 +74,21 @@ def sert_loss(params, batch, prefix):
     return F.mse_loss(qtot, batch["target"])
 
 
+def sert_per_agent_loss(params, batch, prefix, head, width):
+    # One hypernetwork (head, slot_i, tail) -> 256 -> 256 -> 1 per UAV over a state laid out
+    # as [head | N slots of width | tail]; Q_tot = sum_i w_i q_i.
+    states, qs = batch["state"], batch["qs"]
+    b, n = qs.shape
+    slots = states[:, head:head + n * width].reshape(b, n, width)
+    shared = lambda part: part.unsqueeze(1).expand(b, n, part.shape[1])
+    x = torch.cat([shared(states[:, :head]), slots, shared(states[:, head + n * width:])], dim=2)
+    h = F.relu(linear(params, prefix + ".hyper.0", x))
+    h = F.relu(linear(params, prefix + ".hyper.1", h))
+    w = F.relu(linear(params, prefix + ".hyper.2", h)).squeeze(2)
+    qtot = (w * qs).sum(dim=1)
+    return F.mse_loss(qtot, batch["target"])
+
+
 def qmix_loss(params, batch, prefix, embed):
     # PyMARL's QMixer with hypernet_layers = 1.
     states, qs = batch["state"], batch["qs"]
@@ -99,8 +114,12 @@ def main():
     if case == "dqn":
         loss_fn = lambda: dqn_loss(params, batch, prefix)
         groups = [{"params": list(params.values()), "lr": float(meta["lr"])}]
-    elif case == "sert":
-        loss_fn = lambda: sert_loss(params, batch, prefix)
+    elif case in ("sert", "sert_per_agent"):
+        if case == "sert":
+            loss_fn = lambda: sert_loss(params, batch, prefix)
+        else:
+            head, width = int(meta["head"]), int(meta["width"])
+            loss_fn = lambda: sert_per_agent_loss(params, batch, prefix, head, width)
         hidden = [params[prefix + ".hyper.%d.%s" % (k, p)] for k in (0, 1) for p in ("weight", "bias")]
         output = [params[prefix + ".hyper.2." + p] for p in ("weight", "bias")]
         groups = [{"params": hidden, "lr": float(meta["lr_hidden"])},

@@ -181,6 +181,53 @@ TEST(EvaluateTest, ASummaryStateModelFliesSertDqnPlusOnAGridItNeverSaw) {
   EXPECT_GT(disconnected, 0);  // SERT-DQN+ valued lost UAVs with the mixer
 }
 
+TEST(EvaluateTest, APerUavMixerFliesSertDqnPlusWithAnotherFleet) {
+  // learner.mixer_per_uav: one hypernetwork weighs each UAV from its own slot, so the run's
+  // intermediate network also fits 4 UAVs on 12 x 12, and SERT-DQN+ flies them under comm loss.
+  // The fleet's mixer of the summary state is refused there, naming the key that would fit.
+  for (const bool per_uav : {true, false}) {
+    TempDir tmp;
+    std::string run;
+    const RunConfig back = TrainSharedWindowRun(
+        tmp,
+        [&](agents::LearnerConfig& l) {
+          l.uav_id_input = false;
+          l.mixer_state = "summary";
+          l.state_blocks = 4;
+          l.mixer_per_uav = per_uav;
+        },
+        run);
+    EXPECT_EQ(back.learner.mixer_per_uav, per_uav);
+    world::ScenarioConfig large = back.scenario;
+    ASSERT_NE(large.fleet.uavs, 4);
+    large.fleet.uavs = 4;
+    large.area.width_m = large.area.height_m = 12 * large.area.cell_m;
+    large.fleet.endurance_s = 100000;
+    large.faults.random_comm_loss_rate = 0.2;
+    const auto world = world::World::Make(large);
+    if (!per_uav) {
+      try {
+        MakeEvalPolicy(run, run, back, large, "", *world, /*plus=*/true, /*loop_guard=*/true,
+                       "sert-dqn+");
+        ADD_FAILURE() << "no error";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("learner.mixer_per_uav = true"), std::string::npos)
+            << e.what();
+      }
+      continue;
+    }
+    const auto policy = MakeEvalPolicy(run, run, back, large, "", *world, /*plus=*/true,
+                                       /*loop_guard=*/true, "sert-dqn+");
+    world::Env env(world);
+    CheckedPolicy checked(*policy);
+    const auto result = planners::RunEpisode(env, checked, 5);
+    EXPECT_TRUE(result.success);
+    int disconnected = 0;
+    for (const int d : result.steps_disconnected) disconnected += d;
+    EXPECT_GT(disconnected, 0);
+  }
+}
+
 TEST(EvaluateTest, AnotherGridOrFleetIsAnInputErrorNamingTheModel) {
   TempDir tmp;
   RunConfig cfg = TinyRun("sert-dqn");

@@ -128,6 +128,14 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
   EXPECT_TRUE(has(ReadError("algo = \"vdn\"\nmixer_state = \"summary\""), "\"vdn\" has none"));
   EXPECT_TRUE(has(ReadError("state_blocks = 6"),
                   "learner.state_blocks = 6 applies to learner.mixer_state = \"summary\""));
+  // Per-UAV weights belong to SERT-DQN's mixer over the summary.
+  EXPECT_EQ(ReadError("mixer_state = \"summary\"\nmixer_per_uav = true"), "");
+  EXPECT_TRUE(has(ReadError("mixer_per_uav = true"),
+                  "learner.mixer_per_uav = true weighs the UAVs of SERT-DQN's mixer over the "
+                  "summary state: it needs learner.algo = \"sert-dqn\" (it is \"sert-dqn\") "
+                  "and learner.mixer_state = \"summary\" (it is \"grid\")"));
+  EXPECT_TRUE(has(ReadError("algo = \"qmix\"\nmixer_state = \"summary\"\nmixer_per_uav = true"),
+                  "(it is \"qmix\")"));
   EXPECT_NE(ReadError("mixer_state = \"coarse\""), "");
   EXPECT_NE(ReadError("mixer_state = \"summary\"\nstate_blocks = 33"), "");
   // The lookahead teacher names its run, and only it reads one.

@@ -60,7 +60,8 @@ bool InitFromFile(const std::string& path, const LearnerShape& shape, PrimaryNet
   nets.HardSyncTargets();
   if (mixer == nullptr || !mixer->has_params()) return false;
   const auto algo = file.metadata.find("learner_algo");
-  const bool same_state = MixerStateBlocks(file, path) == shape.state_blocks;
+  const bool same_state = MixerStateBlocks(file, path) == shape.state_blocks &&
+                          MixerPerUav(file, path) == shape.mixer_per_uav;
   if (algo == file.metadata.end() || algo->second != shape.algo || !same_state ||
       !MixerFits(file, shape.rows, shape.cols, shape.uavs)) {
     return false;

@@ -70,6 +70,10 @@
 //                           that does not depend on the grid (state_blocks² blocks, the UAVs'
 //                           positions as fractions of the grid; world/observation.h), so
 //                           SERT-DQN+ and a curriculum's mixer fly any grid
+//   mixer_per_uav = false   with the summary state, SERT-DQN's hypernetwork gives each UAV's
+//                           weight from the blocks, that UAV's slot and the scalars, one
+//                           network for every UAV (nn::SertMixer per-agent weights), so the
+//                           mixer fits any fleet as well
 //   safe_moves = false      actions (and the bootstrap max) only over the moves the UAV does
 //                           not know to be blocked (world::SafeMoves): no deadlock of two UAVs
 //                           that pick the same cell step after step
@@ -172,6 +176,7 @@ struct LearnerConfig {
   bool uav_id_input = true;
   std::string mixer_state = "grid";
   int state_blocks = world::kDefaultStateBlocks;
+  bool mixer_per_uav = false;
   int n_step = 1;
   std::string demonstrations = "none";
   std::string teacher_run;
@@ -250,6 +255,9 @@ struct LearnerConfig {
     v.Optional("state_blocks", state_blocks, world::kDefaultStateBlocks,
                "mixer_state = summary: blocks per side of the state's block planes",
                Range{1, world::kMaxStateBlocks});
+    v.Optional("mixer_per_uav", mixer_per_uav, false,
+               "mixer_state = summary, sert-dqn: one hypernetwork gives each UAV's weight from the "
+               "blocks and that UAV's position, so the mixer flies any fleet");
     v.Field("n_step", n_step, "n-step returns in the primary and intermediate targets",
             Range{1, 64});
     v.Choice("demonstrations", demonstrations, "planner episodes kept in the replay (DQfD)",

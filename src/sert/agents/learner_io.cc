@@ -27,6 +27,7 @@ void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file) {
     file.metadata.insert_or_assign("mixer_state", std::string("summary"));
     file.metadata.insert_or_assign("state_blocks", std::to_string(shape.state_blocks));
   }
+  if (shape.mixer_per_uav) file.metadata.insert_or_assign("mixer_per_uav", std::string("1"));
 }
 
 namespace {
@@ -67,8 +68,16 @@ bool CheckUavId(const LearnerShape& shape, const SafetensorsFile& file, const st
   return id;
 }
 
-// The file's mixers read the state the learner's do.
+// The file's mixers read the state the learner's do, and weigh the UAVs as its do.
 void CheckState(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path) {
+  const bool per_uav = MixerPerUav(file, path);
+  if (per_uav != shape.mixer_per_uav) {
+    ThrowInput("{}: the file's mixer gives {}, this learner's {} (learner.mixer_per_uav = {})",
+               path,
+               per_uav ? "each UAV's weight from its own slot" : "the fleet's weights at once",
+               shape.mixer_per_uav ? "each UAV's from its own slot" : "the fleet's at once",
+               shape.mixer_per_uav ? "true" : "false");
+  }
   const int blocks = MixerStateBlocks(file, path);
   if (blocks == shape.state_blocks) return;
   auto name = [](int b) {
@@ -93,13 +102,26 @@ int MixerStateBlocks(const SafetensorsFile& file, const std::string& path) {
   return static_cast<int>(MetaInt(file, "state_blocks", path, 1, world::kMaxStateBlocks));
 }
 
+bool MixerPerUav(const SafetensorsFile& file, const std::string& path) {
+  const auto it = file.metadata.find("mixer_per_uav");
+  if (it == file.metadata.end()) return false;
+  if (it->second != "1")
+    ThrowInput("{}: metadata 'mixer_per_uav' = '{}' is not '1'", path, it->second);
+  if (MixerStateBlocks(file, path) == 0) {
+    ThrowInput("{}: metadata 'mixer_per_uav' needs mixer_state 'summary'", path);
+  }
+  return true;
+}
+
 bool MixerFits(const SafetensorsFile& file, int rows, int cols, int uavs) {
   auto meta = [&](const char* key) {
     const auto it = file.metadata.find(key);
     return it == file.metadata.end() ? std::string() : it->second;
   };
+  const bool summary = meta("mixer_state") == "summary";
+  if (summary && meta("mixer_per_uav") == "1") return true;
   if (meta("uavs") != std::to_string(uavs)) return false;
-  if (meta("mixer_state") == "summary") return true;
+  if (summary) return true;
   return meta("rows") == std::to_string(rows) && meta("cols") == std::to_string(cols);
 }
 

@@ -23,6 +23,7 @@ struct LearnerShape {
   bool shared = false;
   bool uav_id = true;    // a shared network's input holds the UAV's index one-hot
   int state_blocks = 0;  // the mixers' state: 0 the grid's planes, G a summary of G × G blocks
+  bool mixer_per_uav = false;  // the SERT mixer's weights come per UAV slot (any fleet)
 };
 
 void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file);
@@ -39,12 +40,16 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
                     bool size_free_grid);
 
 // Whether the mixer of a model file with this metadata fits a learner of `rows` x `cols` cells
-// and `uavs` UAVs: its output is one weight per UAV, so the fleet must be the file's, and its
-// input is the whole grid unless the file's mixers read the summary state.
+// and `uavs` UAVs: its output is one weight per UAV, so the fleet must be the file's unless the
+// weights come per UAV slot (mixer_per_uav), and its input is the whole grid unless the file's
+// mixers read the summary state.
 bool MixerFits(const SafetensorsFile& file, int rows, int cols, int uavs);
 // The file's mixer state as LearnerShape::state_blocks: 0 without the key (the grid's planes);
 // InputError naming `path` for a value that is not a summary of 1–32 blocks.
 int MixerStateBlocks(const SafetensorsFile& file, const std::string& path);
+// Whether the file's SERT mixer gives its weights per UAV slot (metadata mixer_per_uav = 1);
+// InputError naming `path` for another value or without the summary state.
+bool MixerPerUav(const SafetensorsFile& file, const std::string& path);
 
 // A metadata value; InputError naming the key when it is missing.
 std::string Meta(const SafetensorsFile& file, const std::string& key, const std::string& path);

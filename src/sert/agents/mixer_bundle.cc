@@ -2,15 +2,25 @@
 #include "sert/agents/mixer_bundle.h"
 
 #include "sert/core/error.h"
+#include "sert/world/observation.h"
 
 namespace sert::agents {
+
+nn::SertMixerOptions SertOptions(const LearnerConfig& cfg) {
+  nn::SertMixerOptions o;
+  o.hidden = cfg.mixer_hidden;
+  if (cfg.mixer_per_uav) {
+    o.per_agent_offset = world::SummaryUavOffset(cfg.State());
+    o.per_agent_width = world::kSummaryUavWidth;
+  }
+  return o;
+}
 
 MixerBundle MakeMixerBundle(Algo algo, const LearnerConfig& cfg, int uavs, int state_size,
                             int max_batch, uint64_t seed) {
   MixerBundle m;
   if (algo == Algo::kSert) {
-    nn::SertMixerOptions o;
-    o.hidden = cfg.mixer_hidden;
+    const nn::SertMixerOptions o = SertOptions(cfg);
     auto online =
         std::make_unique<nn::SertMixer>(*m.store, "mixer", uavs, state_size, max_batch, seed, o);
     auto target = std::make_unique<nn::SertMixer>(*m.target_store, "mixer", uavs, state_size,

@@ -23,6 +23,10 @@ struct MixerBundle {
   bool has_params() const { return online && store->Size() > 0; }
 };
 
+// The SERT hypernetwork's options of `cfg`: its width, and per-UAV weights over the summary's
+// slots with learner.mixer_per_uav.
+nn::SertMixerOptions SertOptions(const LearnerConfig& cfg);
+
 // The mixer of `algo` (not MADQN) for `uavs` agents and global states of `state_size`,
 // batches up to `max_batch` columns; initial weights from `seed`; target = online.
 MixerBundle MakeMixerBundle(Algo algo, const LearnerConfig& cfg, int uavs, int state_size,

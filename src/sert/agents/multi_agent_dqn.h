@@ -96,7 +96,8 @@ class MultiAgentDqn final : public Learner {
             cols_,
             cfg_.shared_network,
             cfg_.uav_id_input,
-            state.kind == world::StateKind::kSummary ? state.blocks : 0};
+            state.kind == world::StateKind::kSummary ? state.blocks : 0,
+            cfg_.mixer_per_uav};
   }
   const MixerBundle* Mixer() const;
   MixerBundle* Mixer();

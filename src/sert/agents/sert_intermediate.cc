@@ -16,8 +16,7 @@ SertIntermediate::SertIntermediate(const LearnerConfig& cfg, nn::TdLoss loss, in
       batch_(batch),
       sets_(column_sets),
       mixer_(MakeMixerBundle(Algo::kSert, cfg, uavs, state_size, column_sets * batch, seed)) {
-  nn::SertMixerOptions o;
-  o.hidden = cfg.mixer_hidden;
+  const nn::SertMixerOptions o = SertOptions(cfg);
   for (int k = 0; k < sets_; ++k) {
     copy_stores_.push_back(std::make_unique<nn::ParamStore>());
     target_copies_.push_back(std::make_unique<nn::SertMixer>(*copy_stores_.back(), "mixer", uavs,

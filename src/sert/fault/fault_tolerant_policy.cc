@@ -42,7 +42,8 @@ FaultTolerantPolicy::FaultTolerantPolicy(std::shared_ptr<agents::Learner> learne
     ThrowInput(
         "sert-dqn+ needs the run's intermediate network for {} UAVs on this grid, and the run "
         "trained it for another grid or fleet size: fly sert-dqn here, train on this size, or "
-        "train with learner.mixer_state = \"summary\" (a mixer for any grid)",
+        "train with learner.mixer_state = \"summary\" (a mixer for any grid; with "
+        "learner.mixer_per_uav = true, for any fleet too)",
         fleet);
   };
   needs_mixer(*learner_, learner_->num_uavs());

@@ -18,11 +18,27 @@ void CheckInputs(const ConstMatrixRef& qs, const ConstMatrixRef& state, int n, i
 
 // ---------------------------------------------------------------------------------- SERT
 
+namespace {
+
+int HyperInput(int num_agents, int state_size, const SertMixerOptions& o) {
+  if (o.per_agent_width == 0) return state_size;
+  SERT_CHECK(o.per_agent_width > 0 && o.per_agent_offset >= 0 &&
+             o.per_agent_offset + num_agents * o.per_agent_width <= state_size);
+  return state_size - (num_agents - 1) * o.per_agent_width;
+}
+
+}  // namespace
+
 SertMixer::SertMixer(ParamStore& store, const std::string& name, int num_agents, int state_size,
                      int max_batch, uint64_t seed, SertMixerOptions options)
     : num_agents_(num_agents),
-      hyper_(store, name + ".hyper", {state_size, options.hidden, options.hidden, num_agents},
-             max_batch, seed,
+      state_size_(state_size),
+      per_offset_(options.per_agent_offset),
+      per_width_(options.per_agent_width),
+      hyper_(store, name + ".hyper",
+             {HyperInput(num_agents, state_size, options), options.hidden, options.hidden,
+              options.per_agent_width > 0 ? 1 : num_agents},
+             options.per_agent_width > 0 ? num_agents * max_batch : max_batch, seed,
              MlpOptions{.hidden = Activation::kRelu,
                         .output = Activation::kRelu,
                         .sparse_input = options.sparse_input}),
@@ -33,6 +49,7 @@ SertMixer::SertMixer(ParamStore& store, const std::string& name, int num_agents,
       dw_(Matrix::Zero(num_agents, max_batch)),
       dqs_(Matrix::Zero(num_agents, max_batch)) {
   SERT_CHECK(num_agents > 0 && state_size > 0);
+  if (PerAgent()) x_ = Matrix::Zero(hyper_.InputSize(), Eigen::Index{num_agents} * max_batch);
   const size_t output_begin = hyper_.Layer(hyper_.NumLayers() - 1).ParamBegin();
   store.AddGroup(hidden_group_, hyper_.ParamBegin(), output_begin);
   store.AddGroup(output_group_, output_begin, hyper_.ParamEnd());
@@ -43,26 +60,51 @@ std::map<std::string, float> SertMixer::GroupLearningRates(float hidden_lr, floa
 }
 
 ConstMatrixMap SertMixer::ComputeWeights(const ConstMatrixRef& state) {
-  return hyper_.Forward(state);
+  if (!PerAgent()) return hyper_.Forward(state);
+  SERT_CHECK(state.rows() == state_size_ && state.cols() * num_agents_ <= x_.cols());
+  const Eigen::Index n = num_agents_, head = per_offset_, p = per_width_;
+  const Eigen::Index tail = state_size_ - head - n * p;
+  for (Eigen::Index b = 0; b < state.cols(); ++b) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      auto x = x_.col(b * n + i);
+      x.head(head) = state.col(b).head(head);
+      x.segment(head, p) = state.col(b).segment(head + i * p, p);
+      x.tail(tail) = state.col(b).tail(tail);
+    }
+  }
+  hyper_.Forward(x_.leftCols(state.cols() * n));
+  return Weights();
+}
+
+ConstMatrixMap SertMixer::Weights() const {
+  const ConstMatrixMap out = hyper_.Output();
+  if (!PerAgent()) return out;
+  // The [1, N·B] output, column b·N + i, read as [N, B] (column-major: the same memory).
+  return {out.data(), num_agents_, out.cols() / num_agents_};
 }
 
 ConstMatrixMap SertMixer::Forward(const ConstMatrixRef& qs, const ConstMatrixRef& state) {
   CheckInputs(qs, state, num_agents_, StateSize(), qs_.cols());
   const Eigen::Index batch = qs.cols();
   qs_.leftCols(batch) = qs;
-  const ConstMatrixMap w = hyper_.Forward(state);  // [N, B]
+  const ConstMatrixMap w = ComputeWeights(state);  // [N, B]
   qtot_.leftCols(batch) = (w.array() * qs.array()).colwise().sum();
   return {qtot_.data(), 1, batch};
 }
 
 ConstMatrixMap SertMixer::Backward(const ConstMatrixRef& d_qtot) {
-  const ConstMatrixMap w = hyper_.Output();
+  const ConstMatrixMap w = Weights();
   const Eigen::Index batch = w.cols();
   SERT_CHECK(d_qtot.rows() == 1 && d_qtot.cols() == batch);
   // ∂Q_tot/∂q_i = w_i and ∂Q_tot/∂w_i = q_i.
   dqs_.leftCols(batch) = w.array().rowwise() * d_qtot.row(0).array();
   dw_.leftCols(batch) = qs_.leftCols(batch).array().rowwise() * d_qtot.row(0).array();
-  hyper_.Backward(dw_.leftCols(batch), /*want_input_grad=*/false);
+  if (PerAgent()) {
+    // dw [N, B] is the gradient of the [1, N·B] output in the same memory order.
+    hyper_.Backward(ConstMatrixMap(dw_.data(), 1, batch * num_agents_), /*want_input_grad=*/false);
+  } else {
+    hyper_.Backward(dw_.leftCols(batch), /*want_input_grad=*/false);
+  }
   return {dqs_.data(), num_agents_, batch};
 }
 

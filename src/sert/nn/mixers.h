@@ -9,6 +9,10 @@
 //   in the qs, so the joint max of a target is exact: Σ_i w_i max_a Q_i (DESIGN.md §4).
 //   Parameter groups "<name>.hidden" (the two hidden layers, Adam lr 3e-4) and
 //   "<name>.output" (the output layer, the paper's "mixture network", lr 8e-4).
+//   Per-UAV weights (SertMixerOptions::per_agent_width P > 0): the state is laid out as
+//   [head | N slots of P values | tail], and one hypernetwork (head, slot_i, tail) → w_i,
+//   applied to every UAV, gives the weights, so its parameters do not depend on N and one
+//   mixer fits any fleet (the summary state of world/observation.h has this layout).
 // QmixMixer (Rashid et al. 2018, PyMARL's QMixer with hypernet_layers = 1, embed E = 32):
 //   w1 = |Linear(S → N·E)|, b1 = Linear(S → E), h = ELU(qsᵀ·w1 + b1),
 //   w_final = |Linear(S → E)|, V = Linear(ReLU(Linear(S → E)) → 1), Q_tot = h·w_final + V.
@@ -42,6 +46,8 @@ class Mixer {
 struct SertMixerOptions {
   int hidden = 256;                               // width of the two hidden layers (paper Table 1)
   SparseInput sparse_input = SparseInput::kAuto;  // the state is 0/1 planes too
+  int per_agent_offset = 0;                       // size of the head before the per-UAV slots
+  int per_agent_width = 0;  // P: values per UAV slot; 0 = one network over the whole state
 };
 
 class SertMixer final : public Mixer {
@@ -58,10 +64,11 @@ class SertMixer final : public Mixer {
   // The hypernetwork alone: w(S) [N, B]; Weights() then returns it. For targets, where only
   // Σ_i w_i max_a Q_i is needed.
   ConstMatrixMap ComputeWeights(const ConstMatrixRef& state);
-  ConstMatrixMap Weights() const { return hyper_.Output(); }  // [N, B] of the last forward
+  ConstMatrixMap Weights() const;  // [N, B] of the last forward
 
   int NumAgents() const override { return num_agents_; }
-  int StateSize() const override { return hyper_.InputSize(); }
+  int StateSize() const override { return state_size_; }
+  bool PerAgent() const { return per_width_ > 0; }
   const std::string& HiddenGroup() const { return hidden_group_; }
   const std::string& OutputGroup() const { return output_group_; }
   // {hidden group: hidden_lr, output group: output_lr} for AdamOptions::group_lr.
@@ -71,9 +78,13 @@ class SertMixer final : public Mixer {
 
  private:
   int num_agents_;
+  int state_size_;
+  int per_offset_;
+  int per_width_;
   Mlp hyper_;
   std::string hidden_group_;
   std::string output_group_;
+  Matrix x_;     // per-UAV inputs [head + P + tail, N·max_batch], column b·N + i (per-agent only)
   Matrix qs_;    // [N, max_batch] copy of the last qs
   Matrix qtot_;  // [1, max_batch]
   Matrix dw_;    // [N, max_batch]

@@ -60,8 +60,10 @@ MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, b
     const double mixer_params = (state + 1) * h + (h + 1) * (n + 2) * h;
     const double copies = algo == agents::Algo::kSert ? n + 3 : 2;  // online, target, copies
     e.networks_bytes += mixer_params * (copies + 4 + average) * kFloat;
-    // Per column: the state, the hidden layer and the generated weights, forward and back.
-    e.activations_bytes += union_cols * (state + h * (n + 3)) * 3 * kFloat;
+    // Per column: the state, the hidden layer and the generated weights, forward and back;
+    // per-UAV weights run the hypernetwork once per UAV slot.
+    e.activations_bytes += lc.mixer_per_uav ? union_cols * n * (state + 2 * h + 1) * 3 * kFloat
+                                            : union_cols * (state + h * (n + 3)) * 3 * kFloat;
   }
   if (with_replay) {
     e.replay_bytes = static_cast<double>(cfg.replay.capacity) *

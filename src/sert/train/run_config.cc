@@ -79,6 +79,14 @@ void RunConfig::Validate(const std::string& source) const {
         "learner.state_blocks = {} applies to learner.mixer_state = \"summary\" (it is \"{}\")",
         l.state_blocks, l.mixer_state));
   }
+  if (l.mixer_per_uav &&
+      (lc.algo != agents::Algo::kSert || state.kind != world::StateKind::kSummary)) {
+    fail(fmt::format(
+        "learner.mixer_per_uav = true weighs the UAVs of SERT-DQN's mixer over the summary "
+        "state: it needs learner.algo = \"sert-dqn\" (it is \"{}\") and learner.mixer_state = "
+        "\"summary\" (it is \"{}\")",
+        l.algo, l.mixer_state));
+  }
   if (l.intermediate_n_step > 0 && lc.algo != agents::Algo::kSert) {
     fail(fmt::format(
         "learner.intermediate_n_step = {} applies to SERT-DQN's intermediate target only: "

@@ -108,8 +108,13 @@ struct StateSpec {
   bool operator==(const StateSpec&) const = default;
 };
 
+// The summary's layout: 3·G² block values, then kSummaryUavWidth values per UAV slot, then
+// the two scalars (EncodeGlobal).
+inline constexpr int kSummaryUavWidth = 3;
+inline int SummaryUavOffset(StateSpec spec) { return 3 * spec.blocks * spec.blocks; }
+
 inline int GlobalObsSize(int rows, int cols, int uavs, StateSpec spec = {}) {
-  if (spec.kind == StateKind::kSummary) return 3 * spec.blocks * spec.blocks + 3 * uavs + 2;
+  if (spec.kind == StateKind::kSummary) return SummaryUavOffset(spec) + kSummaryUavWidth * uavs + 2;
   return (uavs + 2) * rows * cols + 1;
 }
 
