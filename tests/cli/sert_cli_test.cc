@@ -358,19 +358,24 @@ TEST_F(SertCli, TheGeneralModelFliesSertDqnPlusOnAGridItNeverSaw) {
   EXPECT_THAT(Slurp(dir_ / "plus40" / "summary.json"), HasSubstr("\"policy\": \"sert-dqn+\""));
 }
 
-TEST_F(SertCli, TheIndexFreeGeneralModelFliesALargerFleetOnALargerGrid) {
-  // models/general-anon (learner.uav_id_input = false, trained with 5 UAVs on 15 x 15 and
-  // 25 x 25) flies 12 UAVs on 90 x 90 cells: built for acting (no mixer), the window frame on a
-  // crop; with the loop guard every mission finishes.
-  const std::string dir = std::string(SERT_SOURCE_DIR) + "/models/general-anon";
+TEST_F(SertCli, TheFleetFreeGeneralModelFliesSertDqnPlusWithALargerFleetOnALargerGrid) {
+  // models/general-fleet (learner.uav_id_input = false, learner.mixer_per_uav = true, trained
+  // with 5 UAVs on 15 x 15 and 25 x 25) flies 12 UAVs on 90 x 90 cells with SERT-DQN+ under comm
+  // loss: its intermediate network fits that fleet and grid, the window frame runs on a crop;
+  // with the loop guard every mission finishes.
+  const std::string dir = std::string(SERT_SOURCE_DIR) + "/models/general-fleet";
   ASSERT_EQ(Run(fmt::format("eval --run {} --preset paper-large --set fleet.uavs=12 "
                             "--set map.obstacles=0 --set area.width_m=18000 "
                             "--set area.height_m=18000 --set fleet.endurance_s=100000 "
+                            "--set faults.random_comm_loss_rate=0.1 "
+                            "--set faults.random_comm_loss_min_steps=5 "
+                            "--set faults.random_comm_loss_max_steps=15 --algo sert-dqn+ "
                             "--loop-guard --episodes 2 --seed 3 --out big",
                             dir)),
             0)
       << err_;
   EXPECT_THAT(out_, HasSubstr("success rate        100.0 %"));
+  EXPECT_THAT(Slurp(dir_ / "big" / "summary.json"), HasSubstr("\"policy\": \"sert-dqn+\""));
   // eval flies the run's learner: a --set of a learner key is refused, not ignored.
   ExpectInputError(fmt::format("eval --run {} --set learner.uav_id_input=true --episodes 1 "
                                "--out refused",
