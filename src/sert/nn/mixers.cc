@@ -14,12 +14,8 @@ void CheckInputs(const ConstMatrixRef& qs, const ConstMatrixRef& state, int n, i
   SERT_CHECK(qs.cols() >= 1 && qs.cols() <= max_batch);
 }
 
-}  // namespace
-
-// ---------------------------------------------------------------------------------- SERT
-
-namespace {
-
+// The SERT hypernetwork's input: the whole state, or with per-UAV weights the state less the
+// other N − 1 slots.
 int HyperInput(int num_agents, int state_size, const SertMixerOptions& o) {
   if (o.per_agent_width == 0) return state_size;
   SERT_CHECK(o.per_agent_width > 0 && o.per_agent_offset >= 0 &&
@@ -28,6 +24,8 @@ int HyperInput(int num_agents, int state_size, const SertMixerOptions& o) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------- SERT
 
 SertMixer::SertMixer(ParamStore& store, const std::string& name, int num_agents, int state_size,
                      int max_batch, uint64_t seed, SertMixerOptions options)
