@@ -168,10 +168,12 @@ void EncodeSummary(const GlobalView& g, int blocks, float* out) {
       obstacle[by * blocks + bx] /= static_cast<float>(n);
     }
   }
-  float* slots = out + 3 * planes;
+  // The layout the per-UAV mixer slices (observation.h): SummaryUavOffset, kSummaryUavWidth.
+  static_assert(kSummaryUavWidth == 3, "a slot is alive, row, column");
+  float* slots = out + SummaryUavOffset({StateKind::kSummary, blocks});
   for (int j = 0; j < g.uavs; ++j) {
     const Pos p = g.positions[j];
-    float* slot = slots + 3 * j;
+    float* slot = slots + kSummaryUavWidth * j;
     if (!p.Valid()) {
       slot[0] = slot[1] = slot[2] = 0.0f;
       continue;
@@ -181,7 +183,7 @@ void EncodeSummary(const GlobalView& g, int blocks, float* out) {
     slot[1] = (static_cast<float>(p.row) + 0.5f) / static_cast<float>(g.rows);
     slot[2] = (static_cast<float>(p.col) + 0.5f) / static_cast<float>(g.cols);
   }
-  float* scalars = slots + 3 * g.uavs;
+  float* scalars = slots + kSummaryUavWidth * g.uavs;
   scalars[0] = g.endurance_left;
   scalars[1] = static_cast<float>(cells_left) / static_cast<float>(g.rows * g.cols);
 }
