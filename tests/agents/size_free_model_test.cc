@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <span>
 #include <vector>
 
 #include "agents_test_util.h"
@@ -166,6 +167,25 @@ std::vector<float> WeightsOnAScaledView(Learner& l, int rows, int uavs = 3) {
   return w;
 }
 
+// A learner of config `cfg` loading `file`: an InputError naming the file and holding `message`.
+struct Refusal {
+  LearnerConfig cfg;
+  std::string file, message;
+};
+
+void ExpectRefused(std::span<const Refusal> cases, const world::World& world) {
+  for (const auto& c : cases) {
+    try {
+      MakeLearner(c.cfg, TinyReplay(), world, 1, 1)->LoadModel(c.file);
+      ADD_FAILURE() << "no error for " << c.file;
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(c.file), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.message), std::string::npos) << msg;
+    }
+  }
+}
+
 LearnerConfig SummaryConfig() {
   LearnerConfig cfg = WindowConfig(true);
   cfg.mixer_state = "summary";
@@ -213,26 +233,14 @@ TEST(SizeFreeModel, AMixerOfTheOtherStateIsRefusedNamingBoth) {
   MakeLearner(WindowConfig(true), TinyReplay(), *small, 1, 1)->SaveModel(grid, {});
   LearnerConfig other_blocks = SummaryConfig();
   other_blocks.state_blocks = 5;
-  const struct {
-    LearnerConfig cfg;
-    std::string file, message;
-  } cases[] = {
+  const Refusal cases[] = {
       {WindowConfig(true), summary,
        "the file's mixer reads a summary of 4 x 4 blocks (learner.mixer_state = \"summary\", "
        "state_blocks = 4), this learner's reads the grid"},
       {SummaryConfig(), grid, "the file's mixer reads the grid (learner.mixer_state = \"grid\")"},
       {other_blocks, summary, "this learner's reads a summary of 5 x 5 blocks"},
   };
-  for (const auto& c : cases) {
-    try {
-      MakeLearner(c.cfg, TinyReplay(), *small, 1, 1)->LoadModel(c.file);
-      ADD_FAILURE() << "no error for " << c.file;
-    } catch (const InputError& e) {
-      const std::string msg = e.what();
-      EXPECT_NE(msg.find(c.file), std::string::npos) << msg;
-      EXPECT_NE(msg.find(c.message), std::string::npos) << msg;
-    }
-  }
+  ExpectRefused(cases, *small);
   // A curriculum may start a summary mixer from a grid model's primary networks: the mixer
   // stays as initialised.
   const auto large = testing::MakeTestWorld(12, 12, 3);
@@ -289,10 +297,7 @@ TEST(SizeFreeModel, APerUavMixerFliesAnyFleetAndWeighsEachUavByItsOwnSlot) {
   LearnerConfig fleet_cfg = PerUavConfig();
   fleet_cfg.mixer_per_uav = false;
   MakeLearner(fleet_cfg, TinyReplay(), *small, 1, 1)->SaveModel(fleet, {});
-  const struct {
-    LearnerConfig cfg;
-    std::string file, message;
-  } cases[] = {
+  const Refusal cases[] = {
       {fleet_cfg, model,
        "the file's mixer gives each UAV's weight from its own slot, this learner's the fleet's "
        "at once (learner.mixer_per_uav = false)"},
@@ -300,16 +305,7 @@ TEST(SizeFreeModel, APerUavMixerFliesAnyFleetAndWeighsEachUavByItsOwnSlot) {
        "the file's mixer gives the fleet's weights at once, this learner's each UAV's from its "
        "own slot (learner.mixer_per_uav = true)"},
   };
-  for (const auto& c : cases) {
-    try {
-      MakeLearner(c.cfg, TinyReplay(), *small, 1, 1)->LoadModel(c.file);
-      ADD_FAILURE() << "no error for " << c.file;
-    } catch (const InputError& e) {
-      const std::string msg = e.what();
-      EXPECT_NE(msg.find(c.file), std::string::npos) << msg;
-      EXPECT_NE(msg.find(c.message), std::string::npos) << msg;
-    }
-  }
+  ExpectRefused(cases, *small);
 }
 
 }  // namespace
