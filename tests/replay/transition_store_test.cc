@@ -335,6 +335,17 @@ TEST(TransitionStoreTest, UavNeverAliveCannotBeSampled) {
   Fill(env, store, rng, next_seed, 20);
   EXPECT_THROW(store.SampleOwn(1, rng), std::logic_error);
   EXPECT_EQ(store.SampleOwn(0, rng).uav, 0);
+  // TrySampleOwn says so and leaves its output alone; for UAV 0 it draws as SampleOwn does.
+  TransitionId id{-7, -7};
+  EXPECT_FALSE(store.TrySampleOwn(1, rng, id));
+  EXPECT_EQ(id.group, -7);
+  Rng a(5), b(5);
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(store.TrySampleOwn(0, a, id));
+    const TransitionId want = store.SampleOwn(0, b);
+    EXPECT_EQ(id.group, want.group);
+    EXPECT_EQ(id.uav, 0);
+  }
 }
 
 TEST(TransitionStoreTest, JointRewardSumsAliveUavs) {

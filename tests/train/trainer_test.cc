@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -592,4 +594,59 @@ TEST(TrainerTest, ACorruptCheckpointIsAnInputErrorNamingTheFile) {
 }
 
 }  // namespace
+
+TEST(TrainerTest, AFleetDrawnPerEpisodeTrainsOnTheUavsThatFly) {
+  // fleet.fly_min: 4 slots, 1 to 4 of them flying per episode. The shared network trains
+  // from the first steps, when some slots have never flown (their own-buffer draws are
+  // shared ones), and the ring holds episodes of several fleet sizes.
+  TempDir tmp;
+  RunConfig cfg = TinyRun();
+  cfg.scenario.area.width_m = 1200;
+  cfg.scenario.area.height_m = 1200;
+  cfg.scenario.fleet.uavs = 4;
+  cfg.scenario.fleet.fly_min = 1;
+  cfg.learner.shared_network = true;
+  cfg.learner.uav_id_input = false;
+  cfg.learner.learning_starts = 4;
+  cfg.train.episodes = 8;
+  const std::string run = tmp.Sub("run");
+  ASSERT_FALSE(Train(cfg, "", run, Quiet(6)).finished);  // stopped with a checkpoint
+  const std::string replay = Slurp(fs::path(run) / "checkpoint" / "replay.bin");
+  auto world = world::World::Make(cfg.scenario);
+  replay::TransitionStore store(world->rows(), world->cols(), world->num_uavs(),
+                                cfg.replay.capacity, world::ObsKind::kLocal);
+  store.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(), "replay.bin");
+  std::set<int> fleets;  // UAVs alive in each episode's first group
+  bool start = true;     // the ring is written in order: an episode follows a final group
+  for (int64_t g = store.ring_begin(); g < store.capacity_groups(); ++g) {
+    const bool transition = store.IsTransitionGroup(g);
+    if (transition && start) {
+      int alive = 0;
+      for (int u = 0; u < store.uavs(); ++u) alive += store.Alive(g, u) ? 1 : 0;
+      fleets.insert(alive);
+    }
+    start = !transition;
+  }
+  EXPECT_GE(fleets.size(), 2u);
+  EXPECT_EQ(fleets.count(0), 0u);
+  EXPECT_EQ(ReadRunConfig(run).scenario.fleet.fly_min, 1);
+  // Same seed, same fleets: the resumed run ends as an uninterrupted one.
+  EXPECT_TRUE(Resume(run, Quiet()).finished);
+  const std::string straight = tmp.Sub("straight");
+  ASSERT_TRUE(Train(cfg, "", straight, Quiet()).finished);
+  EXPECT_TRUE(Slurp(fs::path(run) / "model.safetensors") ==
+              Slurp(fs::path(straight) / "model.safetensors"));
+
+  // Per-UAV networks learn from their own UAV's flights: refused in one line.
+  cfg.learner.shared_network = false;
+  cfg.learner.uav_id_input = true;
+  try {
+    Train(cfg, "", tmp.Sub("per-uav"), Quiet());
+    FAIL() << "per-UAV networks with fleet.fly_min accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.shared_network must be true"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace sert::train

@@ -246,5 +246,83 @@ TEST(RandomFaults, RatesAreRoughlyHonoured) {
   EXPECT_NEAR(static_cast<double>(lost) / total, 0.1 / 1.1, 0.01);
 }
 
+// fleet.fly_min: a fleet of a random size per episode, the others grounded from the start.
+ScenarioConfig OpenFleet(int uavs, int fly_min) {
+  ScenarioConfig cfg =
+      AsciiScenario("....................\n....................\n....................\n", {});
+  cfg.fleet.uavs = uavs;
+  cfg.fleet.fly_min = fly_min;
+  return cfg;
+}
+
+TEST(FleetDraw, GroundedUavsAreAbsentFromTheStart) {
+  Env env = MakeEnv(OpenFleet(8, 2));
+  std::array<int, 9> sizes{};
+  std::array<int, 8> grounded_slot{};
+  for (uint64_t seed = 0; seed < 400; ++seed) {
+    env.Reset(seed);
+    const int flying = env.num_alive();
+    ASSERT_GE(flying, 2);
+    ASSERT_LE(flying, 8);
+    ++sizes[static_cast<size_t>(flying)];
+    // Only the flying UAVs' start cells are covered; a grounded UAV is no failure and no
+    // UAV knows of it.
+    EXPECT_EQ(env.covered_count(), flying);
+    EXPECT_EQ(env.metrics().uavs_failed, 0);
+    for (int j = 0; j < 8; ++j) {
+      if (env.alive(j)) continue;
+      ++grounded_slot[static_cast<size_t>(j)];
+      EXPECT_FALSE(env.Covered(env.pos(j)));
+      EXPECT_FALSE(env.connected(j));
+      for (int i = 0; i < 8; ++i) {
+        if (env.alive(i)) {
+          EXPECT_EQ(env.KnownPos(i, j), kNoPos);
+        }
+      }
+    }
+  }
+  for (int n = 2; n <= 8; ++n) EXPECT_GT(sizes[static_cast<size_t>(n)], 25) << n << " UAVs";
+  for (int j = 0; j < 8; ++j) EXPECT_GT(grounded_slot[static_cast<size_t>(j)], 50) << "slot " << j;
+}
+
+TEST(FleetDraw, TheFleetFollowsTheSeedAndLeavesTheOtherDrawsAlone) {
+  ScenarioConfig drawn = OpenFleet(6, 1);
+  ScenarioConfig all = OpenFleet(6, 0);
+  ScenarioConfig full = OpenFleet(6, 6);  // fly_min = uavs draws nothing
+  for (ScenarioConfig* c : {&drawn, &all, &full}) {
+    c->faults.random_comm_loss_rate = 0.05;
+    c->faults.random_comm_loss_min_steps = 2;
+    c->faults.random_comm_loss_max_steps = 4;
+  }
+  Env a = MakeEnv(drawn), b = MakeEnv(drawn), c = MakeEnv(all), d = MakeEnv(full);
+  for (uint64_t seed = 0; seed < 50; ++seed) {
+    a.Reset(seed);
+    b.Reset(seed);
+    c.Reset(seed);
+    d.Reset(seed);
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_EQ(a.alive(i), b.alive(i));
+      EXPECT_TRUE(c.alive(i));
+      EXPECT_TRUE(d.alive(i));
+      // The starts and the loss windows are those of the whole fleet.
+      EXPECT_EQ(a.pos(i), c.pos(i));
+      EXPECT_EQ(d.pos(i), c.pos(i));
+      for (int t = 0; t < 60; ++t) EXPECT_EQ(a.InLossWindow(i, t), c.InLossWindow(i, t));
+    }
+  }
+}
+
+TEST(FleetDraw, FlyMinAboveTheFleetIsRefused) {
+  ScenarioConfig cfg = OpenFleet(3, 4);
+  try {
+    MakeEnv(cfg);
+    FAIL() << "fly_min > uavs accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fleet.fly_min = 4 exceeds fleet.uavs = 3"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace sert::world

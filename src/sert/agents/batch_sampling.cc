@@ -26,6 +26,7 @@ BatchSampler::BatchSampler(const LearnerConfig& cfg, const replay::ReplayConfig&
   for (int i = 0; i < uavs; ++i)
     uav_rng_.emplace_back(DeriveSeed(seed, 100 + static_cast<uint64_t>(i)));
   current_.resize(static_cast<size_t>(uavs));
+  served_.resize(static_cast<size_t>(uavs));
   probability_.resize(static_cast<size_t>(batch));
 }
 
@@ -65,11 +66,18 @@ void BatchSampler::SamplePrimary(int k, PrimaryNetworks& nets, std::vector<NetBa
   SERT_CHECK(nets_ == &nets && batches_ == &batches);
   const bool prioritized = rchoices_.sampler == replay::SamplerKind::kPrioritized;
   const bool has_demos = store.num_demo_groups() > 0;
-  // The UAVs this network draws for, each with its share of the slots.
-  const int first = nets.FirstServed(k), served = nets.NumServed();
+  // The UAVs this network draws for, each with its share of the slots: those that fly this
+  // episode (a UAV grounded by fleet.fly_min is not in the fleet; it may never have flown).
+  const int first = nets.FirstServed(k);
+  int served = 0;
+  for (int s = 0; s < nets.NumServed(); ++s) {
+    if (env == nullptr || !env->grounded(first + s))
+      served_[static_cast<size_t>(served++)] = first + s;
+  }
+  SERT_CHECK(served > 0);
   bool any_weighted = false;
   for (int s = 0; s < served; ++s) {
-    const int uav = first + s;
+    const int uav = served_[static_cast<size_t>(s)];
     const int lo = batch_ * s / served, hi = batch_ * (s + 1) / served;
     const int len = hi - lo;
     Rng& rng = uav_rng_[static_cast<size_t>(uav)];

@@ -71,6 +71,7 @@ class BatchSampler final : private replay::TdErrorFn {
   std::vector<std::unique_ptr<replay::Sampler>> samplers_;       // per UAV
   std::vector<std::unique_ptr<replay::Priorities>> priorities_;  // per network
   std::vector<std::vector<float>> current_;                      // per UAV: its current state
+  std::vector<int> served_;  // the UAVs a network draws for this step (scratch)
   // The networks and batch buffers of the TD scoring (AbsTdErrors), from Attach.
   PrimaryNetworks* nets_ = nullptr;
   std::vector<NetBatch>* batches_ = nullptr;

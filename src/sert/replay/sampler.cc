@@ -70,11 +70,16 @@ Sampler::Sampler(const ReplayConfig& cfg, const TransitionStore& store)
   }
 }
 
+TransitionId Sampler::OwnOrShared(int uav, Rng& rng) const {
+  TransitionId id;
+  return store_.TrySampleOwn(uav, rng, id) ? id : store_.SampleShared(rng);
+}
+
 void Sampler::SampleBatch(int uav, const float* current_state, TdErrorFn* td, Rng& rng,
                           std::span<TransitionId> batch) {
   SERT_CHECK(uav >= 0 && uav < store_.uavs());
   if (kind_ == SamplerKind::kIndependent) {
-    for (TransitionId& id : batch) id = store_.SampleOwn(uav, rng);
+    for (TransitionId& id : batch) id = OwnOrShared(uav, rng);
     return;
   }
   if (kind_ == SamplerKind::kSharedUniform) {
@@ -165,7 +170,7 @@ void Sampler::SampleBatch(int uav, const float* current_state, TdErrorFn* td, Rn
       case Tier::kOwn:
         SERT_CHECK(false);
     }
-    candidates_.push_back(store_.SampleOwn(uav, rng));
+    candidates_.push_back(OwnOrShared(uav, rng));
   }
   td_.resize(candidates_.size());
   td->AbsTdErrors(uav, candidates_, td_);

@@ -10,6 +10,8 @@
 //                   similar-tier sample, own sample) otherwise, the one with the largest
 //                   |TD error|; a non-similar sample whose |TD| exceeds the threshold is
 //                   discarded first.
+//   Where UAV i has no transition of its own yet (fleet.fly_min grounds a slot for whole
+//   episodes), its own-buffer draws are shared draws.
 //   prioritized     proportional prioritized replay with stored priorities (priorities.h;
 //                   Schaul et al. 2016), beside the paper's three.
 // Parameters (config [replay], see ReplayConfig): candidates = 100, tiers = 0.10/0.20,
@@ -140,6 +142,10 @@ class Sampler {
   const std::vector<float>& last_similarities() const { return similarity_; }
 
  private:
+  // UAV `uav`'s own transition, or any UAV's where it has none yet (a slot that
+  // fleet.fly_min has not flown so far).
+  TransitionId OwnOrShared(int uav, Rng& rng) const;
+
   ReplayConfig cfg_;
   SamplerKind kind_;  // cfg_.sampler
   const TransitionStore& store_;

@@ -69,25 +69,37 @@ TransitionId TransitionStore::SampleShared(Rng& rng) const {
   return {};
 }
 
-TransitionId TransitionStore::SampleOwn(int uav, Rng& rng) const {
+bool TransitionStore::TrySampleOwn(int uav, Rng& rng, TransitionId& out) const {
   SERT_CHECK(uav >= 0 && uav < uavs_);
   SERT_CHECK(num_transition_groups() > 0);
   const auto n = static_cast<uint32_t>(written_);
   for (int tries = 0; tries < kMaxRejections; ++tries) {
     const int64_t g = pinned_ + rng.UniformInt(n);
-    if (IsTransitionGroup(g) && Alive(g, uav)) return {g, uav};
+    if (IsTransitionGroup(g) && Alive(g, uav)) {
+      out = {g, uav};
+      return true;
+    }
   }
-  // Rare (the UAV was failed in almost every stored step): an exact draw.
+  // Rare (the UAV was failed or grounded in almost every stored step): an exact draw.
   int64_t count = 0;
   const int64_t end = pinned_ + written_;
   for (int64_t g = pinned_; g < end; ++g) count += IsTransitionGroup(g) && Alive(g, uav) ? 1 : 0;
-  SERT_CHECK(count > 0);
+  if (count == 0) return false;
   int64_t pick = rng.UniformInt(static_cast<uint32_t>(count));
   for (int64_t g = pinned_; g < end; ++g) {
-    if (IsTransitionGroup(g) && Alive(g, uav) && pick-- == 0) return {g, uav};
+    if (IsTransitionGroup(g) && Alive(g, uav) && pick-- == 0) {
+      out = {g, uav};
+      return true;
+    }
   }
   SERT_CHECK(false);
-  return {};
+  return false;
+}
+
+TransitionId TransitionStore::SampleOwn(int uav, Rng& rng) const {
+  TransitionId id;
+  SERT_CHECK(TrySampleOwn(uav, rng, id));
+  return id;
 }
 
 }  // namespace sert::replay

@@ -115,6 +115,9 @@ class TransitionStore {
   int64_t SampleGroup(Rng& rng) const;
   TransitionId SampleShared(Rng& rng) const;        // any UAV's transition
   TransitionId SampleOwn(int uav, Rng& rng) const;  // UAV `uav`'s own transitions
+  // The same, or false where UAV `uav` has none in the ring (a slot fleet.fly_min has not
+  // flown yet); `out` is then untouched.
+  bool TrySampleOwn(int uav, Rng& rng, TransitionId& out) const;
 
   // ---- demonstrations: the pinned prefix ----
   // Pins every group written so far (whole episodes: the last one must have ended) as

@@ -40,6 +40,13 @@ TrainingLoop::TrainingLoop(RunConfig cfg, std::string run_dir, TrainOptions opti
       store_(world_->rows(), world_->cols(), world_->num_uavs(), cfg_.replay.capacity,
              learner_->obs_kind(), learner_->obs_frame(), choices_.UsesMarginCosts()),
       act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {
+  // A per-UAV network of a UAV grounded so far would have no transitions to learn from.
+  if (cfg_.scenario.fleet.fly_min > 0 && !cfg_.learner.shared_network) {
+    ThrowInput(
+        "fleet.fly_min = {} trains on the fleet that flies each episode: learner.shared_network "
+        "must be true (a per-UAV network learns from its own UAV's flights alone)",
+        cfg_.scenario.fleet.fly_min);
+  }
   // learner.expert_mix: the demonstrating planner flies that share of the UAV-steps;
   // learner.expert_labels: it labels every UAV-step with its move there.
   if (cfg_.learner.expert_mix > 0 || cfg_.learner.expert_labels) {

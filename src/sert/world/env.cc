@@ -31,7 +31,8 @@ void Env::Reset(uint64_t seed) {
   Rng layout_rng(DeriveSeed(seed, 1));
   Rng fault_rng(DeriveSeed(seed, 2));
   // Faults first: the layout check knows who fails before moving.
-  faults_.Draw(world_->config().faults, n_, world_->max_steps(), fault_rng);
+  faults_.Draw(world_->config().faults, n_, world_->max_steps(), fault_rng,
+               world_->config().fleet.fly_min);
   layout_.Draw(*world_, layout_rng, faults_.flies());
   coverage_.Begin(truth(), layout_.starts());
 
@@ -57,8 +58,11 @@ void Env::Reset(uint64_t seed) {
   for (int i = 0; i < n_; ++i) {
     const auto u = static_cast<size_t>(i);
     fleet_.pos[u] = layout_.starts()[u];
-    fleet_.alive[u] = 1;
     fleet_.last[u] = UavStep{};
+    // A grounded UAV (fleet.fly_min) is out of the mission from the start: it covers and
+    // senses nothing and is no failure.
+    fleet_.alive[u] = faults_.Grounded(i) ? 0 : 1;
+    if (!alive(i)) continue;
     coverage_.Cover(truth().Index(fleet_.pos[u]));
     Sense(i);
   }
@@ -202,8 +206,7 @@ float Env::Step() {
 }
 
 void Env::Sense(int uav) {
-  maps_.Sense(truth(), world_->config().fleet.sense_radius, uav, pos(uav),
-              prediction_.flags(uav));
+  maps_.Sense(truth(), world_->config().fleet.sense_radius, uav, pos(uav), prediction_.flags(uav));
 }
 
 void Env::ExchangeAndFail() {

@@ -97,6 +97,8 @@ class Env {
 
   Pos pos(int uav) const { return fleet_.pos[static_cast<size_t>(uav)]; }
   bool alive(int uav) const { return fleet_.alive[static_cast<size_t>(uav)] != 0; }
+  // Grounded for this episode by fleet.fly_min: never alive, not in the fleet that flies.
+  bool grounded(int uav) const { return faults_.Grounded(uav); }
   int num_alive() const;
   bool connected(int uav) const { return links_.connected(uav); }
   // Whether UAV i receives what UAV j sends this step (both linked to the UGV, or peers).

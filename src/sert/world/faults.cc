@@ -10,9 +10,11 @@ void FaultSchedule::Resize(int uavs) {
   fail_at_step_.assign(n, -1);
   fail_after_cells_.assign(n, -1);
   flies_.assign(n, 1);
+  grounded_.assign(n, 0);
+  order_.assign(n, 0);
 }
 
-void FaultSchedule::Draw(const FaultConfig& f, int uavs, int horizon, Rng& rng) {
+void FaultSchedule::Draw(const FaultConfig& f, int uavs, int horizon, Rng& rng, int fly_min) {
   loss_windows_.clear();
   std::fill(fail_at_step_.begin(), fail_at_step_.end(), -1);
   std::fill(fail_after_cells_.begin(), fail_after_cells_.end(), -1);
@@ -46,9 +48,21 @@ void FaultSchedule::Draw(const FaultConfig& f, int uavs, int horizon, Rng& rng) 
       }
     }
   }
+  // Drawn last, so that the windows and failures above do not depend on it.
+  std::fill(grounded_.begin(), grounded_.end(), uint8_t{0});
+  if (fly_min > 0 && fly_min < uavs) {
+    const int flying =
+        fly_min + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(uavs - fly_min + 1)));
+    for (int i = 0; i < uavs; ++i) order_[static_cast<size_t>(i)] = i;
+    for (int i = 0; i < uavs - flying; ++i) {  // a partial Fisher-Yates shuffle
+      const auto j = static_cast<size_t>(i) + rng.UniformInt(static_cast<uint32_t>(uavs - i));
+      std::swap(order_[static_cast<size_t>(i)], order_[j]);
+      grounded_[static_cast<size_t>(order_[static_cast<size_t>(i)])] = 1;
+    }
+  }
   for (int i = 0; i < uavs; ++i) {
     const auto u = static_cast<size_t>(i);
-    flies_[u] = fail_at_step_[u] != 0 && fail_after_cells_[u] != 0;
+    flies_[u] = fail_at_step_[u] != 0 && fail_after_cells_[u] != 0 && grounded_[u] == 0;
   }
 }
 

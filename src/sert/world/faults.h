@@ -1,7 +1,8 @@
 // The fault schedule of one episode (DESIGN.md §2 "Faults", §5; paper §4.5, §5.7): scripted
 // and randomly drawn comm-loss windows, and failures at a step or after a UAV has newly
-// covered a number of cells. A loss window [start, end) silences the UAV's radio (no UGV and
-// no peer link, radio_links.h); a failed UAV leaves the mission for good (Env::Step).
+// covered a number of cells; and, with fleet.fly_min, the UAVs grounded for the episode (never
+// alive: a smaller fleet drawn per episode). A loss window [start, end) silences the UAV's radio
+// (no UGV and no peer link, radio_links.h); a failed UAV leaves the mission for good (Env::Step).
 #pragma once
 
 #include <cstdint>
@@ -17,8 +18,9 @@ class FaultSchedule {
   void Resize(int uavs);
   // Draws this episode's schedule for `uavs` UAVs over `horizon` steps from `rng`: the
   // scripted windows and failures first, then per UAV and step the random windows (one UAV's
-  // windows do not overlap) and the random failure step.
-  void Draw(const FaultConfig& faults, int uavs, int horizon, Rng& rng);
+  // windows do not overlap) and the random failure step; last, with `fly_min` in [1, uavs),
+  // the number of UAVs that fly (uniform in [fly_min, uavs]) and which (a uniform subset).
+  void Draw(const FaultConfig& faults, int uavs, int horizon, Rng& rng, int fly_min = 0);
 
   bool InLossWindow(int uav, int step) const;
   // Whether UAV `uav` fails at step `step`, having newly covered `new_cells` cells: both
@@ -31,6 +33,8 @@ class FaultSchedule {
   }
   // Per UAV: 1 unless it fails before its first move (the start layout check, start_layout.h).
   const std::vector<uint8_t>& flies() const { return flies_; }
+  // Whether UAV `uav` is grounded for the episode (fleet.fly_min): it never flies.
+  bool Grounded(int uav) const { return grounded_[static_cast<size_t>(uav)] != 0; }
 
  private:
   struct Window {
@@ -42,6 +46,8 @@ class FaultSchedule {
   std::vector<int> fail_at_step_;      // per UAV, -1 none
   std::vector<int> fail_after_cells_;  // per UAV, -1 none
   std::vector<uint8_t> flies_;
+  std::vector<uint8_t> grounded_;
+  std::vector<int> order_;  // scratch of the grounded draw
 };
 
 }  // namespace sert::world

@@ -39,6 +39,10 @@ void ValidateScenario(const ScenarioConfig& cfg) {
     check("collision_last", r.collision_last, p.collision_last);
     check("step", r.step, p.step);
   }
+  if (cfg.fleet.fly_min > cfg.fleet.uavs) {
+    ThrowInput("config error: fleet.fly_min = {} exceeds fleet.uavs = {} (0 flies them all)",
+               cfg.fleet.fly_min, cfg.fleet.uavs);
+  }
   const auto& f = cfg.faults;
   if (f.random_comm_loss_min_steps > f.random_comm_loss_max_steps) {
     ThrowInput(

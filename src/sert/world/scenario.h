@@ -76,6 +76,11 @@ struct FleetConfig {
   double speed_mps = 20;                   // paper §5.1
   double endurance_s = 1800;               // 30 min (paper §5.1)
   int sense_radius = 1;                    // Chebyshev radius of obstacle sensing
+  // 0: every UAV flies. Else each episode flies a number of the UAVs drawn uniformly from
+  // [fly_min, uavs], a uniformly drawn subset; the others stay grounded: absent for the whole
+  // episode (they cover, sense and show nothing), so that one run trains with fleets of
+  // every size up to N (faults.h).
+  int fly_min = 0;
 
   template <class V>
   void Visit(V& v) {
@@ -84,6 +89,10 @@ struct FleetConfig {
     v.Field("speed_mps", speed_mps, "flight speed in m/s", Range{1e-3, 1e5});
     v.Field("endurance_s", endurance_s, "flight endurance in seconds", Range{1e-3, 1e9});
     v.Field("sense_radius", sense_radius, "obstacle sensing radius in cells", Range{0, 64});
+    v.Optional("fly_min", fly_min, 0,
+               "fewest UAVs flying per episode, a random fleet of fly_min..uavs each episode "
+               "(the rest grounded); 0: all fly",
+               Range{0, 64});
   }
 };
 
