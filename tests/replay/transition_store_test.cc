@@ -3,6 +3,8 @@
 #include "sert/replay/transition_store.h"
 
 #include <gtest/gtest.h>
+#include <utility>
+#include <memory>
 
 #include <malloc.h>
 
@@ -166,6 +168,97 @@ TEST(TransitionStoreTest, EgocentricSnapshotsEncodeAsTheLiveObservation) {
     group = (group + (env.done() ? 2 : 1)) % store.capacity_groups();
   }
   EXPECT_GT(checked, 1000);
+}
+
+// A sized store (train.grid_sides) holds snapshots of grids of several sizes, each encoding
+// as the live window view and summary state of its own grid, through a checkpoint too.
+TEST(TransitionStoreTest, ASizedStoreHoldsEachGridOnItsOwn) {
+  const world::ObsSpec frame(world::ObsFrame::kWindow, 2, 2, 2);
+  const world::StateSpec summary{world::StateKind::kSummary, 4};
+  std::vector<std::unique_ptr<Env>> envs;
+  for (auto [rows, cols] : {std::pair{5, 4}, std::pair{8, 7}, std::pair{3, 6}}) {
+    envs.push_back(std::make_unique<Env>(
+        MakeTestWorld(rows, cols, 3, [](ScenarioConfig& c) { c.map.obstacles = 2; })));
+  }
+  TransitionStore store(8, 7, 3, 30'000, world::ObsKind::kLocal, frame, false, true);
+  EXPECT_TRUE(store.sized());
+  ASSERT_EQ(store.local_size(), world::LocalObsSize(8, 7, frame));
+  Rng rng(6);
+  uint64_t next_seed = 6;
+  int64_t group = 0;
+  int e = 0;
+  Env* env = envs[0].get();
+  env->Reset(next_seed++);
+  std::set<std::pair<int, int>> grids;
+  std::vector<std::pair<int64_t, std::vector<float>>> kept;  // (group, UAV 0's encoding)
+  const int global_size = world::GlobalObsSize(8, 7, 3, summary);
+  for (int t = 0; t < 600; ++t) {
+    std::vector<std::vector<float>> live(3);
+    std::vector<uint8_t> safe(3);
+    std::vector<float> live_global(static_cast<size_t>(global_size));
+    world::Pos positions[world::kMaxUavs];
+    world::EncodeGlobal(world::MakeGlobalView(*env, positions), live_global.data(), summary);
+    bool all_connected = true;
+    for (int i = 0; i < 3; ++i) {
+      if (!env->alive(i)) continue;
+      all_connected = all_connected && env->connected(i);
+      world::LocalScratch scratch;
+      const auto v = world::MakeLocalView(*env, i, world::ObsKind::kLocal, scratch, frame);
+      live[static_cast<size_t>(i)].resize(static_cast<size_t>(store.local_size()));
+      world::EncodeLocal(v, live[static_cast<size_t>(i)].data());
+      safe[static_cast<size_t>(i)] = world::SafeMoves(v, env->LegalMask(i));
+      store.Stage(*env, i);
+      env->Choose(i, RandomLegalMove(*env, i, rng));
+    }
+    env->Step();
+    store.Commit(*env);
+    for (int i = 0; i < 3; ++i) {
+      if (live[static_cast<size_t>(i)].empty()) continue;
+      EXPECT_EQ(store.Rows(group, i), env->rows());
+      EXPECT_EQ(store.Cols(group, i), env->cols());
+      EXPECT_EQ(StoredLocal(store, group, i), live[static_cast<size_t>(i)]) << "step " << t;
+      EXPECT_EQ(store.SafeMask(group, i), safe[static_cast<size_t>(i)]);
+    }
+    if (all_connected) {
+      std::vector<float> stored(static_cast<size_t>(global_size));
+      store.EncodeGlobal(group, stored.data(), summary);
+      EXPECT_EQ(stored, live_global) << "step " << t;
+    }
+    grids.insert({env->rows(), env->cols()});
+    if (!live[0].empty() && t % 7 == 0) kept.emplace_back(group, live[0]);
+    group = (group + (env->done() ? 2 : 1)) % store.capacity_groups();
+    if (env->done()) {
+      env = envs[static_cast<size_t>(++e % 3)].get();
+      env->Reset(next_seed++);
+    }
+  }
+  EXPECT_EQ(grids.size(), 3u);
+  // The checkpoint keeps each snapshot's grid.
+  std::vector<uint8_t> bytes;
+  store.Save(bytes);
+  TransitionStore back(8, 7, 3, 30'000, world::ObsKind::kLocal, frame, false, true);
+  back.Load(bytes.data(), bytes.size(), "replay.bin");
+  ASSERT_GT(kept.size(), 20u);
+  for (const auto& [g, want] : kept) EXPECT_EQ(StoredLocal(back, g, 0), want);
+  // A store of one grid takes that grid only; a sized one none larger than its own.
+  TransitionStore fixed(8, 7, 3, 3000, world::ObsKind::kLocal, frame);
+  envs[0]->Reset(1);
+  EXPECT_THROW(fixed.Stage(*envs[0], 0), InputError);
+  TransitionStore small(5, 4, 3, 3000, world::ObsKind::kLocal, frame, false, true);
+  envs[1]->Reset(1);
+  EXPECT_THROW(small.Stage(*envs[1], 0), InputError);
+  // A checkpoint whose snapshot claims a grid larger than the store's is refused (a record
+  // ends with its grid's rows and cols).
+  std::vector<uint8_t> bad = bytes;
+  bad[bad.size() - 2] = 9;
+  try {
+    back.Load(bad.data(), bad.size(), "replay.bin");
+    FAIL() << "a checkpoint of larger grids loaded";
+  } catch (const InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("replay.bin: corrupt replay buffer (a 9x7 snapshot"),
+              std::string::npos)
+        << err.what();
+  }
 }
 
 TEST(TransitionStoreTest, GlobalStateEqualsTheUgvViewWhenEveryoneIsConnected) {

@@ -173,5 +173,47 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
   EXPECT_NE(ReadError("demonstrations = \"oracle\""), "");
 }
 
+// train.grid_sides needs what does not depend on the grid, and no cell of one grid.
+std::string ReadTomlError(const std::string& text) {
+  toml::table t = config::ParseToml(world::FindPreset("paper-small"), "preset paper-small");
+  config::MergeInto(t, config::ParseToml(text, "test"));
+  try {
+    config::Read<RunConfig>(t, "run.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RunConfigValidate, GridSidesNeedASizeFreeLearner) {
+  auto has = [](const std::string& s, const std::string& part) {
+    return s.find(part) != std::string::npos;
+  };
+  const std::string free =
+      "[learner]\nobservation = \"window\"\nshared_network = true\nmixer_state = \"summary\"\n";
+  EXPECT_EQ(ReadTomlError(free + "[train]\ngrid_sides = [5, 8]\n"), "");
+  EXPECT_TRUE(has(ReadTomlError("[train]\ngrid_sides = [5, 8]\n"),
+                  "run.toml: train.grid_sides trains on grids of several sizes: "
+                  "learner.observation must be \"window\" (it is \"absolute\")"));
+  EXPECT_TRUE(has(ReadTomlError("[learner]\nobservation = \"window\"\nshared_network = true\n"
+                                "[train]\ngrid_sides = [5, 8]\n"),
+                  "learner.mixer_state must be \"summary\" (it is \"grid\")"));
+  EXPECT_EQ(ReadTomlError("[learner]\nobservation = \"window\"\nshared_network = true\n"
+                          "algo = \"vdn\"\n[train]\ngrid_sides = [5, 8]\n"),
+            "");
+  EXPECT_TRUE(has(ReadTomlError(free + "[train]\ngrid_sides = [5, 8]\nmidmission_rate = 0.5\n"),
+                  "train.midmission_rate must be 0"));
+  EXPECT_TRUE(has(
+      ReadTomlError("[fleet]\nstarts = [[0, 0], [1, 1]]\n" + free + "[train]\ngrid_sides = [5]\n"),
+      "fleet.starts are cells of one grid"));
+  EXPECT_TRUE(
+      has(ReadTomlError("[comms]\nugv_cell = [1, 1]\n" + free + "[train]\ngrid_sides = [5]\n"),
+          "comms.ugv_cell"));
+  EXPECT_TRUE(has(ReadTomlError("[map]\nfile = \"x.map\"\n" + free + "[train]\ngrid_sides = [5]\n"),
+                  "map.file = \"x.map\" has one size"));
+  EXPECT_NE(ReadTomlError(free + "[train]\ngrid_sides = [1]\n"), "");    // out of range
+  EXPECT_NE(ReadTomlError(free + "[train]\ngrid_sides = [300]\n"), "");  // the replay's limit
+}
+
 }  // namespace
 }  // namespace sert::train

@@ -649,4 +649,45 @@ TEST(TrainerTest, AFleetDrawnPerEpisodeTrainsOnTheUavsThatFly) {
   }
 }
 
+TEST(TrainerTest, GridSidesTrainOneRunOnGridsOfSeveralSizes) {
+  // train.grid_sides: each episode (demonstrations too) flies one of the sides, drawn from its
+  // seed; the replay holds each snapshot on its own grid, and a resumed run ends as an
+  // uninterrupted one.
+  TempDir tmp;
+  RunConfig cfg = TinyRun();
+  cfg.learner.observation = "window";
+  cfg.learner.window_radius = 2;
+  cfg.learner.coarse_radius = 1;
+  cfg.learner.shared_network = true;
+  cfg.learner.mixer_state = "summary";
+  cfg.learner.demonstrations = "greedy";
+  cfg.learner.demo_episodes = 10;
+  cfg.train.grid_sides = {4, 6, 5};
+  cfg.train.episodes = 8;
+  const std::string run = tmp.Sub("run");
+  ASSERT_FALSE(Train(cfg, "", run, Quiet(6)).finished);
+  const std::string replay = Slurp(fs::path(run) / "checkpoint" / "replay.bin");
+  replay::TransitionStore store(6, 6, 2, cfg.replay.capacity, world::ObsKind::kLocal,
+                                cfg.learner.Frame(), false, true);
+  store.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(), "replay.bin");
+  std::set<int> demo_sides, ring_sides;
+  for (int64_t g = 0; g < store.capacity_groups(); ++g) {
+    if (!store.IsTransitionGroup(g)) continue;
+    EXPECT_EQ(store.Rows(g, 0), store.Cols(g, 0));
+    (store.IsDemo(g) ? demo_sides : ring_sides).insert(store.Rows(g, 0));
+  }
+  EXPECT_EQ(demo_sides, (std::set<int>{4, 5, 6}));
+  EXPECT_GE(ring_sides.size(), 2u);
+  EXPECT_TRUE(Resume(run, Quiet()).finished);
+  const std::string straight = tmp.Sub("straight");
+  ASSERT_TRUE(Train(cfg, "", straight, Quiet()).finished);
+  EXPECT_TRUE(Slurp(fs::path(run) / "model.safetensors") ==
+              Slurp(fs::path(straight) / "model.safetensors"));
+  EXPECT_EQ(Slurp(fs::path(run) / "learning_curve.csv"),
+            Slurp(fs::path(straight) / "learning_curve.csv"));
+  // A side the [area]'s cell cannot make, or a fleet it cannot hold, is one line.
+  cfg.train.grid_sides = {4, 1};
+  EXPECT_THROW(Train(cfg, "", tmp.Sub("bad"), Quiet()), InputError);
+}
+
 }  // namespace sert::train

@@ -154,15 +154,25 @@ void TransitionStore::Load(const uint8_t* data, size_t size, const std::string& 
   if (r.left() != 0) {
     ThrowInput("{}: {} unexpected bytes after the replay buffer", source, r.left());
   }
-  // Positions index the grid when encoded: reject any outside it.
+  // Positions index the grid when encoded: reject any outside it (a sized store's snapshot
+  // on its own grid, which must fit the store's).
   const Slot slot = Slot::Of(cells_, uavs_);
   auto check_positions = [&](const uint8_t* rec) {
+    int rows = rows_, cols = cols_;
+    if (sized_) {
+      rows = rec[record::SizeOffset(cells_, uavs_, move_steps_)];
+      cols = rec[record::SizeOffset(cells_, uavs_, move_steps_) + 1];
+      if (rows < 1 || rows > rows_ || cols < 1 || cols > cols_) {
+        ThrowInput("{}: corrupt replay buffer (a {}x{} snapshot in a store of up to {}x{})", source,
+                   rows, cols, rows_, cols_);
+      }
+    }
     for (int k = 0; k < 2 * uavs_; ++k) {
       const uint8_t* p = rec + slot.positions + 2 * k;  // positions and targets are adjacent
       const bool none = p[0] == kNoByte && p[1] == kNoByte;
-      if (!none && (p[0] >= rows_ || p[1] >= cols_)) {
+      if (!none && (p[0] >= rows || p[1] >= cols)) {
         ThrowInput("{}: corrupt replay buffer (position [{}, {}] outside the {}x{} grid)", source,
-                   p[0], p[1], rows_, cols_);
+                   p[0], p[1], rows, cols);
       }
     }
   };

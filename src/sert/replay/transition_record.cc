@@ -7,10 +7,13 @@
 
 namespace sert::replay::record {
 
-void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps, uint8_t* rec) {
+void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps, bool sized,
+              uint8_t* rec) {
   const int n = env.num_uavs();
   std::memcpy(rec, kind == ObsKind::kLocal ? env.cdm(uav) : env.self_cdm(uav),
-              static_cast<size_t>(cells));
+              static_cast<size_t>(env.rows() * env.cols()));
+  std::memset(rec + env.rows() * env.cols(), 0,
+              static_cast<size_t>(cells - env.rows() * env.cols()));
   const world::Observer observer = world::ObserverOf(kind);
   uint8_t* positions = rec + PosOffset(cells);
   uint8_t* targets = rec + TargetOffset(cells, n);
@@ -27,6 +30,10 @@ void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps,
   if (move_steps) {
     rec[StepsOffset(cells, n)] = kNoSteps | kNoSteps << 4;
     rec[StepsOffset(cells, n) + 1] = kNoSteps | kNoSteps << 4;
+  }
+  if (sized) {
+    rec[SizeOffset(cells, n, move_steps)] = static_cast<uint8_t>(env.rows());
+    rec[SizeOffset(cells, n, move_steps) + 1] = static_cast<uint8_t>(env.cols());
   }
 }
 

@@ -12,6 +12,8 @@
 //   [1]         SnapshotFlags
 //   [4]         reward (float)
 //   [2]         move steps (stores made with move_steps only): one nibble per move, 15 = unknown
+//   [2]         rows and cols of the snapshot's grid (stores made with sized only: grids up to
+//               the store's, the CDM in the first rows * cols bytes)
 // The snapshot stores what world/others_view.h says the UAV sees of the others, as
 // world::MakeLocalView does, so that the views rebuilt from the bytes (transition_views.cc)
 // equal the live ones exactly. Internal to replay/.
@@ -39,6 +41,9 @@ inline int ActionOffset(int cells, int uavs) { return cells + 4 * uavs + 2; }
 inline int FlagsOffset(int cells, int uavs) { return cells + 4 * uavs + 3; }
 inline int RewardOffset(int cells, int uavs) { return cells + 4 * uavs + 4; }
 inline int StepsOffset(int cells, int uavs) { return cells + 4 * uavs + 8; }
+inline int SizeOffset(int cells, int uavs, bool move_steps) {
+  return cells + 4 * uavs + 8 + (move_steps ? 2 : 0);
+}
 
 inline void PutPos(uint8_t* at, Pos p) {
   at[0] = p.Valid() ? static_cast<uint8_t>(p.row) : kNoByte;
@@ -60,8 +65,10 @@ inline uint16_t GetU16(const uint8_t* at) {
 }
 
 // Snapshot of UAV `uav` of `env` into `rec` (action, reward and episode flags left empty;
-// move steps, when the store keeps them, unknown).
-void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps, uint8_t* rec);
+// move steps, when the store keeps them, unknown). `cells` is the store's grid; with `sized`
+// the env's grid may be smaller and its size is written too.
+void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps, bool sized,
+              uint8_t* rec);
 
 }  // namespace record
 

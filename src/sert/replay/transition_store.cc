@@ -21,13 +21,14 @@ using record::RewardOffset;
 using record::StepsOffset;
 
 TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind,
-                                 world::ObsSpec frame, bool move_steps)
+                                 world::ObsSpec frame, bool move_steps, bool sized)
     : rows_(rows),
       cols_(cols),
       cells_(rows * cols),
       uavs_(uavs),
       kind_(kind),
       move_steps_(move_steps),
+      sized_(sized),
       frame_(frame) {
   if (rows < 1 || cols < 1 || rows > kMaxSide || cols > kMaxSide) {
     ThrowInput(
@@ -47,16 +48,25 @@ TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity,
     ThrowInput("replay.capacity = {} exceeds {} UAV-transitions", capacity,
                std::numeric_limits<uint32_t>::max());
   }
-  record_bytes_ = static_cast<int>(BytesPerTransition(rows, cols, uavs, move_steps));
+  record_bytes_ = static_cast<int>(BytesPerTransition(rows, cols, uavs, move_steps, sized));
   // Default-initialised on purpose: pages are touched only when first written.
   data_.reset(new uint8_t[static_cast<size_t>(capacity_groups_ * uavs_ * record_bytes_)]);
   staging_.assign(static_cast<size_t>(uavs_ * record_bytes_), 0);
   staged_.assign(static_cast<size_t>(uavs_), 0);
 }
 
-int64_t TransitionStore::BytesPerTransition(int rows, int cols, int uavs, bool move_steps) {
+int64_t TransitionStore::BytesPerTransition(int rows, int cols, int uavs, bool move_steps,
+                                            bool sized) {
   return static_cast<int64_t>(rows) * cols + 4 * static_cast<int64_t>(uavs) + 8 +
-         (move_steps ? 2 : 0);
+         (move_steps ? 2 : 0) + (sized ? 2 : 0);
+}
+
+int TransitionStore::Rows(int64_t group, int uav) const {
+  return sized_ ? Record(group, uav)[record::SizeOffset(cells_, uavs_, move_steps_)] : rows_;
+}
+
+int TransitionStore::Cols(int64_t group, int uav) const {
+  return sized_ ? Record(group, uav)[record::SizeOffset(cells_, uavs_, move_steps_) + 1] : cols_;
 }
 
 uint8_t* TransitionStore::Record(int64_t group, int uav) {

@@ -18,8 +18,12 @@
 // UAV-transition, the steps more than its label's that the rollout planner's lookahead foresaw
 // after each move (LabelSteps, ExtraSteps), in 2 more bytes.
 //
-// Memory: cells + 4 * uavs + 8 bytes per UAV-transition (10 with move steps), plus one final
-// group per episode.
+// Grids of several sizes (train.grid_sides): a store made `sized` holds snapshots of any grid up
+// to its own, each with its size, in 2 more bytes; views, masks and encodings read each
+// snapshot on its own grid.
+//
+// Memory: cells + 4 * uavs + 8 bytes per UAV-transition (10 with move steps, 2 more sized),
+// plus one final group per episode.
 // Grids are limited to 255 x 255 cells here (positions are stored as bytes).
 #pragma once
 
@@ -74,7 +78,7 @@ class TransitionStore {
   // `capacity` in UAV-transitions (rounded down to whole groups of `uavs`). `frame` only
   // says how EncodeLocal lays out the planes; the snapshots are the same for both frames.
   TransitionStore(int rows, int cols, int uavs, int64_t capacity, ObsKind kind,
-                  world::ObsSpec frame = {}, bool move_steps = false);
+                  world::ObsSpec frame = {}, bool move_steps = false, bool sized = false);
 
   // ---- writing (the training loop) ----
   // Decision phase: snapshot UAV `uav` of `env` right before env.Choose(uav, ...), so that
@@ -157,6 +161,10 @@ class TransitionStore {
   // MarkExpert'ed or demonstrated transition, and any written before labels, reads offset 0.
   int ExpertAction(int64_t group, int uav) const;
   bool move_steps() const { return move_steps_; }
+  bool sized() const { return sized_; }
+  // The grid of a snapshot: the store's, or (sized) the one it was taken on.
+  int Rows(int64_t group, int uav) const;
+  int Cols(int64_t group, int uav) const;
   // The LabelSteps of move `move` of a transition: -1 unknown (or a store without them).
   int ExtraSteps(int64_t group, int uav, int move) const;
   float Reward(int64_t group, int uav) const;
@@ -177,7 +185,8 @@ class TransitionStore {
   uint8_t SafeMask(int64_t group, int uav) const;
 
   // Bytes of storage per UAV-transition (excluding the final groups).
-  static int64_t BytesPerTransition(int rows, int cols, int uavs, bool move_steps = false);
+  static int64_t BytesPerTransition(int rows, int cols, int uavs, bool move_steps = false,
+                                    bool sized = false);
 
   // Serialisation for checkpoints (exact state, so a resumed run is identical).
   void Save(std::vector<uint8_t>& out) const;
@@ -200,6 +209,7 @@ class TransitionStore {
   int uavs_;
   ObsKind kind_;
   bool move_steps_ = false;
+  bool sized_ = false;
   world::ObsSpec frame_;
   int record_bytes_;
   int64_t capacity_groups_;

@@ -2,8 +2,8 @@
 // local and global states): a record rebuilt as the world::LocalView it was taken from, and the
 // global state of a group rebuilt from its records (every UAV's true position, and the element-wise
 // max of the alive UAVs' CDMs: the UGV's merged CDM whenever every UAV is connected, as in
-// training). The encodings of world/observation.h run on these views, so a batch's encodings equal
-// the live ones exactly; nothing here allocates.
+// training), each on the grid its snapshot was taken on. The encodings of world/observation.h run
+// on these views, so a batch's encodings equal the live ones exactly; nothing here allocates.
 #include <algorithm>
 
 #include "sert/core/error.h"
@@ -21,8 +21,8 @@ world::LocalView TransitionStore::View(int64_t group, int uav, Pos* others, Pos*
   const Slot slot = Slot::Of(cells_, uavs_);
   const uint8_t* rec = Record(group, uav);
   world::LocalView v;
-  v.rows = rows_;
-  v.cols = cols_;
+  v.rows = Rows(group, uav);
+  v.cols = Cols(group, uav);
   v.cdm = rec;
   v.self = GetPos(rec + slot.positions + 2 * uav);
   SERT_CHECK(v.self.Valid());
@@ -66,7 +66,10 @@ void TransitionStore::EncodeGlobal(int64_t group, float* out, world::StateSpec s
   // The UGV's merged CDM, rebuilt as the max over the alive UAVs' CDMs.
   uint8_t merged[kMaxCells];
   Pos positions[world::kMaxUavs];
-  std::fill(merged, merged + cells_, uint8_t{0});
+  const int rows = Rows(group, 0), cols = Cols(group, 0);  // one grid per group
+  const int cells = rows * cols;
+  SERT_CHECK(spec.kind != world::StateKind::kGrid || (rows == rows_ && cols == cols_));
+  std::fill(merged, merged + cells, uint8_t{0});
   for (int u = 0; u < uavs_; ++u) {
     const uint8_t* rec = Record(group, u);
     if ((rec[slot.flags] & kAlive) == 0) {
@@ -74,11 +77,11 @@ void TransitionStore::EncodeGlobal(int64_t group, float* out, world::StateSpec s
       continue;
     }
     positions[u] = GetPos(rec + slot.positions + 2 * u);
-    for (int c = 0; c < cells_; ++c) merged[c] = std::max(merged[c], rec[c]);
+    for (int c = 0; c < cells; ++c) merged[c] = std::max(merged[c], rec[c]);
   }
   world::GlobalView g;
-  g.rows = rows_;
-  g.cols = cols_;
+  g.rows = rows;
+  g.cols = cols;
   g.uavs = uavs_;
   g.cdm = merged;
   g.positions = positions;

@@ -60,18 +60,36 @@ void CheckDemonstrations(const agents::LearnerConfig& cfg,
   }
 }
 
+int SideIndex(uint64_t episode_seed, int count) {
+  if (count <= 1) return 0;
+  Rng rng(DeriveSeed(episode_seed, 0x51DE));
+  return static_cast<int>(rng.UniformInt(static_cast<uint32_t>(count)));
+}
+
 DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
                                         const std::shared_ptr<const world::World>& world,
+                                        uint64_t seed, replay::TransitionStore& store) {
+  return RecordDemonstrations(cfg, std::span(&world, 1), seed, store);
+}
+
+DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
+                                        std::span<const std::shared_ptr<const world::World>> worlds,
                                         uint64_t seed, replay::TransitionStore& store) {
   DemonstrationStats stats;
   const auto planners = agents::DemonstrationPlanners(agents::ParseChoices(cfg).demonstrations);
   if (planners.empty()) return stats;
-  world::Env env(world);
+  const int count = static_cast<int>(worlds.size());
+  std::vector<std::unique_ptr<world::Env>> envs;
+  for (const auto& w : worlds) envs.push_back(std::make_unique<world::Env>(w));
   for (size_t p = 0; p < planners.size(); ++p) {
-    auto policy = MakeTeacher(planners[p], cfg, *world);
+    std::vector<std::unique_ptr<world::Policy>> policies;
+    for (const auto& w : worlds) policies.push_back(MakeTeacher(planners[p], cfg, *w));
     const uint64_t run_seed = DemoRunSeed(seed, p);
     for (int e = 0; e < cfg.demo_episodes; ++e) {
       const uint64_t episode_seed = planners::EpisodeSeed(run_seed, e);
+      const int side = SideIndex(episode_seed, count);
+      world::Env& env = *envs[static_cast<size_t>(side)];
+      world::Policy* policy = policies[static_cast<size_t>(side)].get();
       env.Reset(episode_seed);
       policy->BeginEpisode(env, planners::PolicySeed(episode_seed));
       while (!env.done()) {

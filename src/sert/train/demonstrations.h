@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "sert/agents/learner_config.h"
@@ -38,10 +39,18 @@ std::unique_ptr<world::Policy> MakeTeacher(const std::string& name,
                                            const world::World& world);
 
 // Writes learner.demo_episodes episodes of every demonstrating planner into `store` (which
-// must be empty) and pins them. Does nothing when learner.demonstrations is "none".
+// must be empty) and pins them. Does nothing when learner.demonstrations is "none". With
+// several `worlds` (train.grid_sides) each episode flies the one SideIndex draws for it.
+DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
+                                        std::span<const std::shared_ptr<const world::World>> worlds,
+                                        uint64_t seed, replay::TransitionStore& store);
 DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
                                         const std::shared_ptr<const world::World>& world,
                                         uint64_t seed, replay::TransitionStore& store);
+
+// Which of `count` grids (train.grid_sides) the episode of `episode_seed` flies: uniform, from
+// its own stream (0 when there is one).
+int SideIndex(uint64_t episode_seed, int count);
 
 // Refuses, before a run writes anything, demonstrations its planners cannot give on `world`:
 // the exact planners (optimal, optimal-online) start the first demonstration episode, and an

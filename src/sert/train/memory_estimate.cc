@@ -66,9 +66,13 @@ MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, b
                                             : union_cols * (state + h * (n + 3)) * 3 * kFloat;
   }
   if (with_replay) {
+    // train.grid_sides: the replay holds the largest side's grid.
+    const auto& sides = cfg.train.grid_sides;
+    const int rows = sides.empty() ? world.rows() : *std::max_element(sides.begin(), sides.end());
+    const int cols = sides.empty() ? world.cols() : rows;
     e.replay_bytes = static_cast<double>(cfg.replay.capacity) *
                      static_cast<double>(replay::TransitionStore::BytesPerTransition(
-                         world.rows(), world.cols(), world.num_uavs()));
+                         rows, cols, world.num_uavs(), false, !sides.empty()));
   }
   return e;
 }

@@ -61,6 +61,31 @@ void RunConfig::Validate(const std::string& source) const {
         "(it is \"{}\")",
         l.teacher_run, l.demonstrations));
   }
+  if (!train.grid_sides.empty()) {
+    const auto& sc = scenario;
+    auto refuse = [&](const std::string& why) {
+      fail(fmt::format("train.grid_sides trains on grids of several sizes: {}", why));
+    };
+    if (l.Frame().frame != world::ObsFrame::kWindow) {
+      refuse(
+          fmt::format("learner.observation must be \"window\" (it is \"{}\"), whose size "
+                      "does not depend on the grid",
+                      l.observation));
+    }
+    if (lc.algo != agents::Algo::kMadqn && lc.algo != agents::Algo::kVdn &&
+        l.State().kind != world::StateKind::kSummary) {
+      refuse(
+          fmt::format("learner.mixer_state must be \"summary\" (it is \"{}\"), a mixer "
+                      "input of any grid's size",
+                      l.mixer_state));
+    }
+    if (!sc.map.file.empty()) refuse(fmt::format("map.file = \"{}\" has one size", sc.map.file));
+    if (!sc.fleet.starts.empty()) refuse("fleet.starts are cells of one grid (leave it empty)");
+    if (!sc.comms.ugv_cell.empty() || !sc.comms.ugv_path.empty()) {
+      refuse("comms.ugv_cell and comms.ugv_path are cells of one grid (leave them empty)");
+    }
+    if (train.midmission_rate > 0) refuse("train.midmission_rate must be 0");
+  }
   if (!l.uav_id_input && !l.shared_network) {
     fail(
         "learner.uav_id_input = false applies to one network shared by the UAVs: "

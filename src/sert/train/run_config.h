@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include "sert/agents/learner_config.h"
@@ -28,6 +29,10 @@ struct TrainConfig {
   // (paper §5.7.1), and the most of the cells to cover that such a start covers.
   double midmission_rate = 0.0;
   double midmission_max_fraction = 0.9;
+  // Grids of several sizes in one run (DESIGN.md §4 "Training over sizes"): square grids of
+  // these many cells a side, one drawn uniformly per episode (demonstrations included); empty:
+  // the [area]'s grid.
+  std::vector<int> grid_sides;
 
   template <class V>
   void Visit(V& v) {
@@ -46,6 +51,10 @@ struct TrainConfig {
     v.Optional("midmission_max_fraction", midmission_max_fraction, 0.9,
                "most of the cells to cover that a mid-mission start has covered",
                config::Range{0, 1});
+    v.Optional("grid_sides", grid_sides, std::vector<int>{},
+               "square grids (cells a side) that training episodes draw from, one per episode; "
+               "empty: the [area]'s grid",
+               config::Range{2, 255});
   }
 };
 

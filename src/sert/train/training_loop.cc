@@ -26,6 +26,32 @@ namespace {
 
 std::string FormatLoss(double v) { return std::isnan(v) ? "" : fmt::format("{:.6g}", v); }
 
+// train.grid_sides: the [area]'s scenario on a square grid of each side, the cell unchanged.
+std::vector<std::shared_ptr<const world::World>> SideWorlds(const RunConfig& cfg,
+                                                            const world::World& area) {
+  std::vector<std::shared_ptr<const world::World>> out;
+  for (const int side : cfg.train.grid_sides) {
+    world::ScenarioConfig sc = cfg.scenario;
+    sc.area.cell_from_camera = false;
+    sc.area.cell_m = area.cell_m();
+    sc.area.width_m = sc.area.height_m = side * area.cell_m();
+    auto w = world::World::Make(sc);
+    if (w->rows() != side || w->cols() != side) {
+      ThrowInput("train.grid_sides: a side of {} cells of {} m makes a {} x {} grid", side,
+                 area.cell_m(), w->rows(), w->cols());
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+// The replay holds the largest grid the run flies.
+int StoreSide(const std::vector<std::shared_ptr<const world::World>>& sides, int area_side) {
+  int side = sides.empty() ? area_side : 0;
+  for (const auto& w : sides) side = std::max(side, w->rows());
+  return side;
+}
+
 }  // namespace
 
 TrainingLoop::TrainingLoop(RunConfig cfg, std::string run_dir, TrainOptions options)
@@ -35,10 +61,12 @@ TrainingLoop::TrainingLoop(RunConfig cfg, std::string run_dir, TrainOptions opti
       options_(options),
       world_(world::World::Make(cfg_.scenario)),
       env_(world_),
+      side_worlds_(SideWorlds(cfg_, *world_)),
       learner_(agents::MakeLearner(cfg_.learner, cfg_.replay, *world_,
                                    static_cast<uint64_t>(cfg_.train.seed), cfg_.train.threads)),
-      store_(world_->rows(), world_->cols(), world_->num_uavs(), cfg_.replay.capacity,
-             learner_->obs_kind(), learner_->obs_frame(), choices_.UsesMarginCosts()),
+      store_(StoreSide(side_worlds_, world_->rows()), StoreSide(side_worlds_, world_->cols()),
+             world_->num_uavs(), cfg_.replay.capacity, learner_->obs_kind(), learner_->obs_frame(),
+             choices_.UsesMarginCosts(), !side_worlds_.empty()),
       act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {
   // A per-UAV network of a UAV grounded so far would have no transitions to learn from.
   if (cfg_.scenario.fleet.fly_min > 0 && !cfg_.learner.shared_network) {
@@ -49,9 +77,17 @@ TrainingLoop::TrainingLoop(RunConfig cfg, std::string run_dir, TrainOptions opti
   }
   // learner.expert_mix: the demonstrating planner flies that share of the UAV-steps;
   // learner.expert_labels: it labels every UAV-step with its move there.
-  if (cfg_.learner.expert_mix > 0 || cfg_.learner.expert_labels) {
+  const bool teaches = cfg_.learner.expert_mix > 0 || cfg_.learner.expert_labels;
+  if (teaches) {
     teacher_ = MakeTeacher(agents::DemonstrationPlanners(choices_.demonstrations).front(),
                            cfg_.learner, *world_);
+  }
+  for (const auto& w : side_worlds_) {
+    side_envs_.push_back(std::make_unique<world::Env>(w));
+    if (teaches) {
+      side_teachers_.push_back(MakeTeacher(
+          agents::DemonstrationPlanners(choices_.demonstrations).front(), cfg_.learner, *w));
+    }
   }
 }
 
@@ -63,7 +99,12 @@ void TrainingLoop::StartFresh() {
   // ---- curriculum: start from another run's primary networks ----
   if (!cfg_.train.init_from.empty()) learner_->InitFrom(cfg_.train.init_from);
   // ---- demonstrations (DQfD): planner episodes pinned in the replay, then pre-training ----
-  RecordDemonstrations(cfg_.learner, world_, static_cast<uint64_t>(cfg_.train.seed), store_);
+  if (side_worlds_.empty()) {
+    RecordDemonstrations(cfg_.learner, world_, static_cast<uint64_t>(cfg_.train.seed), store_);
+  } else {
+    RecordDemonstrations(cfg_.learner, side_worlds_, static_cast<uint64_t>(cfg_.train.seed),
+                         store_);
+  }
   for (int k = 0; k < cfg_.learner.pretrain_steps; ++k) learner_->PretrainStep(store_);
   // The run's wall time starts here, so that it counts this setup (many demonstration
   // episodes and their pre-training can take as long as the training itself).
@@ -88,49 +129,54 @@ TrainOutcome TrainingLoop::Run() {
     while (loop_.episode < total) {
       // ---- reset ----
       const uint64_t episode_seed = planners::EpisodeSeed(seed, loop_.episode);
-      env_.Reset(episode_seed);
-      const std::vector<int>& precovered = midmission_.Draw(cfg_.train, env_, episode_seed);
-      if (!precovered.empty()) env_.PreCover(precovered);
+      // train.grid_sides: the episode's grid, drawn from its seed.
+      const int side = SideIndex(episode_seed, static_cast<int>(side_worlds_.size()));
+      world::Env& env = side_envs_.empty() ? env_ : *side_envs_[static_cast<size_t>(side)];
+      world::Policy* teacher =
+          side_teachers_.empty() ? teacher_.get() : side_teachers_[static_cast<size_t>(side)].get();
+      env.Reset(episode_seed);
+      const std::vector<int>& precovered = midmission_.Draw(cfg_.train, env, episode_seed);
+      if (!precovered.empty()) env.PreCover(precovered);
       double loss_sum = 0, int_loss_sum = 0;
       int loss_n = 0;
       double epsilon = agents::EpsilonAt(lc, choices_.epsilon_schedule, loop_.env_steps);
       // The planner's share of the moves draws from the episode's own stream (nothing to
       // checkpoint: episodes start at checkpoints).
       Rng mix_rng(DeriveSeed(episode_seed, 0xE7));
-      if (teacher_) teacher_->BeginEpisode(env_, planners::PolicySeed(episode_seed));
-      while (!env_.done()) {
+      if (teacher) teacher->BeginEpisode(env, planners::PolicySeed(episode_seed));
+      while (!env.done()) {
         // ---- act: UAVs decide in index order, seeing earlier targets ----
         epsilon = agents::EpsilonAt(lc, choices_.epsilon_schedule, loop_.env_steps);
-        const double mix = teacher_ ? agents::ExpertMixAt(lc, loop_.env_steps) : 0.0;
-        for (int i = 0; i < env_.num_uavs(); ++i) {
-          if (!env_.alive(i)) continue;
-          store_.Stage(env_, i);
+        const double mix = teacher ? agents::ExpertMixAt(lc, loop_.env_steps) : 0.0;
+        for (int i = 0; i < env.num_uavs(); ++i) {
+          if (!env.alive(i)) continue;
+          store_.Stage(env, i);
           // The planner is asked at most once per UAV-step (its back-offs draw from its
           // own stream), before the UAV chooses, so that it sees what the UAV sees.
           const bool mixed = mix > 0 && mix_rng.Uniform() < mix;
           world::Move taught{};
           const bool taught_ok =
-              (lc.expert_labels || mixed) && TeacherMove(*teacher_, env_, i, taught);
+              (lc.expert_labels || mixed) && TeacherMove(*teacher, env, i, taught);
           if (lc.expert_labels && taught_ok) store_.Label(i, taught);
-          if (taught_ok) KeepTeacherSteps(*teacher_, i, taught, store_);
+          if (taught_ok) KeepTeacherSteps(*teacher, i, taught, store_);
           world::Move move{};
           if (mixed && taught_ok) {
             move = taught;
             store_.MarkExpert(i);
           } else {
-            move = learner_->Act(env_, i, epsilon, act_rng_);
+            move = learner_->Act(env, i, epsilon, act_rng_);
           }
-          env_.Choose(i, move);
+          env.Choose(i, move);
         }
         // ---- step and store ----
-        env_.Step();
-        if (teacher_) teacher_->EndStep(env_);
-        store_.Commit(env_);
+        env.Step();
+        if (teacher) teacher->EndStep(env);
+        store_.Commit(env);
         ++loop_.env_steps;
         // ---- sample, update, sync targets (inside TrainStep) ----
         if (store_.num_transitions() >= lc.learning_starts &&
             loop_.env_steps % lc.train_every == 0) {
-          const agents::TrainStats s = learner_->TrainStep(store_, env_);
+          const agents::TrainStats s = learner_->TrainStep(store_, env);
           if (s.trained) {
             loss_sum += s.primary_loss;
             int_loss_sum += s.intermediate_loss;
@@ -139,8 +185,8 @@ TrainOutcome TrainingLoop::Run() {
         }
       }
       // ---- log ----
-      world::EpisodeMetrics m = env_.metrics();
-      planners::AddLowerBound(env_, m);
+      world::EpisodeMetrics m = env.metrics();
+      planners::AddLowerBound(env, m);
       const double nan = std::numeric_limits<double>::quiet_NaN();
       curve_ += fmt::format(
           "{},{},{:.4f},{},{},{},{:.4f},{:.4f},{:.4f},{},{},{}\n", loop_.episode, m.steps,

@@ -72,6 +72,11 @@ class TrainingLoop {
   TrainOptions options_;
   std::shared_ptr<const world::World> world_;
   world::Env env_;
+  // train.grid_sides: one world, environment and teacher per side (empty: world_ and env_ fly
+  // every episode).
+  std::vector<std::shared_ptr<const world::World>> side_worlds_;
+  std::vector<std::unique_ptr<world::Env>> side_envs_;
+  std::vector<std::unique_ptr<world::Policy>> side_teachers_;
   std::unique_ptr<agents::Learner> learner_;
   replay::TransitionStore store_;
   Rng act_rng_;
