@@ -104,4 +104,26 @@ TEST(Demonstrations, RolloutDemonstrationsKeepTheStepsItForesawAfterEachMove) {
 }
 
 }  // namespace
+
+TEST(Demonstrations, DemonstrationsThatOverflowTheReplayStopNamingTheKeys) {
+  RunConfig cfg = PresetRunConfig("paper-small", "strong");
+  cfg.learner.demonstrations = "greedy";
+  cfg.learner.demo_episodes = 50;
+  auto world = world::World::Make(cfg.scenario);
+  // About 12 steps an episode: 50 episodes need some 600 groups of 2 UAVs.
+  replay::TransitionStore store(world->rows(), world->cols(), world->num_uavs(), 2 * 100,
+                                world::ObsKind::kLocal, cfg.learner.Frame());
+  try {
+    RecordDemonstrations(cfg.learner, world, 9, store);
+    FAIL() << "demonstrations past the replay's capacity were pinned";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("of learner.demo_episodes = 50 demonstrations"), std::string::npos) << what;
+    EXPECT_NE(what.find("overflow replay.capacity = 200 UAV-transitions"), std::string::npos)
+        << what;
+  }
+  // It stopped after the episode that filled the store, not after all 50.
+  EXPECT_LT(store.groups_committed(), 100 + world->max_steps() + 2);
+}
+
 }  // namespace sert::train

@@ -134,6 +134,12 @@ void TransitionStore::WriteGroup(const uint8_t* group) {
 
 void TransitionStore::Pin() {
   const int flags_at = FlagsOffset(cells_, uavs_);
+  if (pinned_ == 0 && committed_ > written_) {
+    ThrowInput(
+        "replay: the demonstrations ({} steps of {} UAV slots) overflow replay.capacity = {} "
+        "UAV-transitions; raise it or lower learner.demo_episodes",
+        committed_, uavs_, capacity_groups_ * uavs_);
+  }
   if (pinned_ != 0 || committed_ != written_ || head_ != written_) {
     ThrowInput("replay: demonstrations must be pinned once, before any other experience");
   }

@@ -107,6 +107,15 @@ DemonstrationStats RecordDemonstrations(const agents::LearnerConfig& cfg,
       }
       ++stats.episodes;
       stats.successes += env.metrics().success ? 1 : 0;
+      // Demonstrations that overflow the replay fail now, not after the last episode.
+      if (store.groups_committed() + 2 > store.capacity_groups()) {
+        ThrowInput(
+            "replay: {} of learner.demo_episodes = {} demonstrations ({} steps of {} UAV slots) "
+            "overflow replay.capacity = {} UAV-transitions; raise it or lower "
+            "learner.demo_episodes",
+            stats.episodes, cfg.demo_episodes, store.groups_committed(), store.uavs(),
+            store.capacity_groups() * store.uavs());
+      }
     }
   }
   store.Pin();
