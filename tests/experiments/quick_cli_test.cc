@@ -18,6 +18,7 @@
 
 #include "experiments_test_util.h"
 #include "sert/core/atomic_file.h"
+#include "sert/experiments/algorithms.h"
 #include "sert/experiments/run_plan.h"
 #include "sert/experiments/specs.h"
 
@@ -93,8 +94,17 @@ TEST_P(QuickExperiment, WritesEveryFileWithFiniteNumbers) {
   EXPECT_FALSE(summary["cells"].empty());
   const std::string report = ReadFile(fs::path(out) / "report.md");
   EXPECT_THAT(report, HasSubstr("sert experiment run " + GetParam() + " --quick" + preset));
-  EXPECT_THAT(report, HasSubstr(fmt::format("| learner preset | {} ",
-                                            preset.empty() ? "dqfd-rollout" : "paper")));
+  const bool trains =
+      std::any_of(spec.algorithms.begin(), spec.algorithms.end(),
+                  [](const std::string& a) { return ModeOf(a).kind != EvalKind::kPlanner; });
+  if (trains) {
+    EXPECT_THAT(report, HasSubstr(fmt::format("| learner preset | {} ",
+                                              preset.empty() ? "dqfd-rollout" : "paper")));
+    EXPECT_THAT(report, HasSubstr("| training episodes per run |"));
+  } else {  // planners alone: nothing trained, no learner rows
+    EXPECT_THAT(report, Not(HasSubstr("| learner preset |")));
+    EXPECT_THAT(report, Not(HasSubstr("| training episodes per run |")));
+  }
   EXPECT_EQ(summary["learner_preset"], preset.empty() ? "dqfd-rollout" : "paper");
   // Every row of the measured table names its learner.
   EXPECT_THAT(report, HasSubstr("| condition | algorithm | learner |"));

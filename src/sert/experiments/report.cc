@@ -72,13 +72,21 @@ std::string ReportMarkdown(const ExperimentSpec& spec, const json& summary,
            : episodes != spec_episodes ? "full with shortened training (not the paper's)"
                                        : "full (the paper's)");
   AppendMd(md, "| seeds | {} |\n", summary["seeds"].get<int>());
-  AppendMd(md, "| learner preset | {} (agents/learner_presets.cc; `--learner-preset`) |\n",
-           summary.value("learner_preset", std::string("?")));
-  if (episodes == spec_episodes) {
-    AppendMd(md, "| training episodes per run | {} |\n", episodes);
-  } else {
-    AppendMd(md, "| training episodes per run | {} (--train-episodes; this size's own: {}) |\n",
-             episodes, spec_episodes);
+  // A spec of planners alone trains nothing: no learner rows.
+  const bool trains = std::any_of(spec.algorithms.begin(), spec.algorithms.end(),
+                                  [](const std::string& a) {
+                                    return ModeOf(a).kind != EvalKind::kPlanner;
+                                  });
+  if (trains) {
+    AppendMd(md, "| learner preset | {} (agents/learner_presets.cc; `--learner-preset`) |\n",
+             summary.value("learner_preset", std::string("?")));
+    if (episodes == spec_episodes) {
+      AppendMd(md, "| training episodes per run | {} |\n", episodes);
+    } else {
+      AppendMd(md,
+               "| training episodes per run | {} (--train-episodes; this size's own: {}) |\n",
+               episodes, spec_episodes);
+    }
   }
   AppendMd(md, "| evaluation episodes per run | {} (fresh seeded episodes, greedy policy) |\n",
            summary["eval_episodes"].get<int>());
