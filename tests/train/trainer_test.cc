@@ -685,9 +685,22 @@ TEST(TrainerTest, GridSidesTrainOneRunOnGridsOfSeveralSizes) {
               Slurp(fs::path(straight) / "model.safetensors"));
   EXPECT_EQ(Slurp(fs::path(run) / "learning_curve.csv"),
             Slurp(fs::path(straight) / "learning_curve.csv"));
-  // A side the [area]'s cell cannot make, or a fleet it cannot hold, is one line.
+  // A side out of range is one line; so is an exact teacher past its limits on any side,
+  // before anything is written.
   cfg.train.grid_sides = {4, 1};
   EXPECT_THROW(Train(cfg, "", tmp.Sub("bad"), Quiet()), InputError);
+  cfg.train.grid_sides = {4, 14};
+  cfg.learner.demonstrations = "optimal-online";
+  const std::string exact = tmp.Sub("exact");
+  try {
+    Train(cfg, "", exact, Quiet());
+    FAIL() << "an exact teacher on 14 x 14 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.demonstrations = \"optimal-online\""),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(fs::path(exact) / "config.toml"));
 }
 
 }  // namespace sert::train

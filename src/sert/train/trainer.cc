@@ -127,8 +127,12 @@ TrainOutcome Train(const RunConfig& cfg, const std::string& config_base_dir,
   {
     const auto world = world::World::Make(resolved.scenario);
     CheckMemoryFits(resolved, *world, /*with_replay=*/true);
-    // Demonstrations from an exact planner on a grid past its limits fail now, too.
+    // Demonstrations from an exact planner on a grid past its limits fail now, too, on every
+    // grid the run flies.
     CheckDemonstrations(resolved.learner, world, static_cast<uint64_t>(resolved.train.seed));
+    for (const auto& side : SideWorlds(resolved, *world)) {
+      CheckDemonstrations(resolved.learner, side, static_cast<uint64_t>(resolved.train.seed));
+    }
   }
   // One writer per run directory (core/run_lock.h); held until this returns.
   const FolderLock lock(run_dir, "run directory");

@@ -26,25 +26,6 @@ namespace {
 
 std::string FormatLoss(double v) { return std::isnan(v) ? "" : fmt::format("{:.6g}", v); }
 
-// train.grid_sides: the [area]'s scenario on a square grid of each side, the cell unchanged.
-std::vector<std::shared_ptr<const world::World>> SideWorlds(const RunConfig& cfg,
-                                                            const world::World& area) {
-  std::vector<std::shared_ptr<const world::World>> out;
-  for (const int side : cfg.train.grid_sides) {
-    world::ScenarioConfig sc = cfg.scenario;
-    sc.area.cell_from_camera = false;
-    sc.area.cell_m = area.cell_m();
-    sc.area.width_m = sc.area.height_m = side * area.cell_m();
-    auto w = world::World::Make(sc);
-    if (w->rows() != side || w->cols() != side) {
-      ThrowInput("train.grid_sides: a side of {} cells of {} m makes a {} x {} grid", side,
-                 area.cell_m(), w->rows(), w->cols());
-    }
-    out.push_back(std::move(w));
-  }
-  return out;
-}
-
 // The replay holds the largest grid the run flies.
 int StoreSide(const std::vector<std::shared_ptr<const world::World>>& sides, int area_side) {
   int side = sides.empty() ? area_side : 0;
@@ -53,6 +34,29 @@ int StoreSide(const std::vector<std::shared_ptr<const world::World>>& sides, int
 }
 
 }  // namespace
+
+std::vector<std::shared_ptr<const world::World>> SideWorlds(const RunConfig& cfg,
+                                                            const world::World& area) {
+  std::vector<std::shared_ptr<const world::World>> out;
+  for (const int side : cfg.train.grid_sides) {
+    world::ScenarioConfig sc = cfg.scenario;
+    sc.area.cell_from_camera = false;
+    sc.area.cell_m = area.cell_m();
+    sc.area.width_m = sc.area.height_m = side * area.cell_m();
+    std::shared_ptr<const world::World> w;
+    try {
+      w = world::World::Make(sc);
+    } catch (const InputError& e) {
+      ThrowInput("train.grid_sides: a side of {} cells: {}", side, e.what());
+    }
+    if (w->rows() != side || w->cols() != side) {
+      ThrowInput("train.grid_sides: a side of {} cells of {} m makes a {} x {} grid", side,
+                 area.cell_m(), w->rows(), w->cols());
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
 
 TrainingLoop::TrainingLoop(RunConfig cfg, std::string run_dir, TrainOptions options)
     : cfg_(std::move(cfg)),

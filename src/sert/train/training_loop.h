@@ -41,6 +41,11 @@ struct LoopState {
   std::deque<int> recent_success;  // last 100 episodes
 };
 
+// train.grid_sides: the run's scenario on a square grid of each side, the [area]'s cell kept
+// (empty without the key). InputError where a side cannot hold the scenario.
+std::vector<std::shared_ptr<const world::World>> SideWorlds(const RunConfig& cfg,
+                                                            const world::World& area);
+
 // RUN_DIR/run.json (trainer.h) with `status` ("running", "finished", "diverged").
 void WriteRunJson(const std::string& run_dir, const RunConfig& cfg, const world::World& w,
                   const std::string& status, const LoopState& loop, const std::string& error = "");
