@@ -90,3 +90,54 @@ class AblationTable(unittest.TestCase):
 
 if __name__ == '__main__':
     unittest.main()
+
+
+VARIANT = os.path.join(SOURCE, 'scripts', 'variant_table.py')
+
+
+def write_family_csv(path, rows):
+    """A family_table.py --csv file from (row, seed, size, family, episode, time, success)."""
+    with open(path, 'w', newline='') as f:
+        w = csv.writer(f)
+        w.writerow(['row', 'seed', 'size', 'family', 'episode', 'coverage_time_s', 'success'])
+        w.writerows(rows)
+
+
+class VariantTable(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        d = self.tmp.name
+        self.base, self.variant = f'{d}/base.csv', f'{d}/variant.csv'
+        # Seeds 1-3 on rooms at 15: the variant is +10, +20, +30 s per seed on the episodes
+        # both finished; seed 1's episode 1 is unfinished in the variant (not paired).
+        base, variant = [], []
+        for k, delta in ((1, 10), (2, 20), (3, 30)):
+            for e in range(2):
+                base.append(['free', k, 15, 'rooms', e, 100, 1])
+                done = 0 if (k == 1 and e == 1) else 1
+                variant.append(['free', k, 15, 'rooms', e, 100 + delta if done else 9999, done])
+        write_family_csv(self.base, base)
+        write_family_csv(self.variant, variant)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def run_table(self, *args):
+        return subprocess.run([sys.executable, VARIANT, self.base, self.variant, *args],
+                              capture_output=True, text=True)
+
+    def test_finished_missions_and_paired_differences(self):
+        p = self.run_table()
+        self.assertEqual(p.returncode, 0, p.stderr)
+        row = cells(p.stdout, 'free')
+        self.assertEqual(row[1:4], ['15', '6/6', '5/6'])
+        # +20 ± t(2) * stdev(10, 20, 30) / sqrt(3) = 4.303 * 10 / 1.732 = 24.8
+        self.assertEqual(row[4 + 1], '+20 ± 25')  # rooms
+        self.assertEqual(row[4], '–')  # open: no episodes
+        p = self.run_table('1,2')
+        self.assertEqual(cells(p.stdout, 'free')[4 + 1], '+15')  # two seeds: no interval
+
+    def test_a_seed_missing_from_one_file_is_refused(self):
+        p = self.run_table('1,4')
+        self.assertNotEqual(p.returncode, 0)
+        self.assertIn('seeds [4] are not in both files', p.stderr)
