@@ -26,10 +26,18 @@ namespace {
 
 std::string FormatLoss(double v) { return std::isnan(v) ? "" : fmt::format("{:.6g}", v); }
 
-// The replay holds the largest grid the run flies.
-int StoreSide(const std::vector<std::shared_ptr<const world::World>>& sides, int area_side) {
-  int side = sides.empty() ? area_side : 0;
-  for (const auto& w : sides) side = std::max(side, w->rows());
+// The grids a run's episodes fly: one per train.grid_sides entry, or the [area]'s alone.
+std::vector<std::shared_ptr<const world::World>> FlownWorlds(
+    const RunConfig& cfg, const std::shared_ptr<const world::World>& area) {
+  auto sides = SideWorlds(cfg, *area);
+  if (sides.empty()) sides.push_back(area);
+  return sides;
+}
+
+// The replay holds the largest grid the run flies: its rows (`rows`) or its cols.
+int LargestSide(const std::vector<std::shared_ptr<const world::World>>& worlds, bool rows) {
+  int side = 0;
+  for (const auto& w : worlds) side = std::max(side, rows ? w->rows() : w->cols());
   return side;
 }
 
@@ -64,13 +72,12 @@ TrainingLoop::TrainingLoop(RunConfig cfg, std::string run_dir, TrainOptions opti
       run_dir_(std::move(run_dir)),
       options_(options),
       world_(world::World::Make(cfg_.scenario)),
-      env_(world_),
-      side_worlds_(SideWorlds(cfg_, *world_)),
+      worlds_(FlownWorlds(cfg_, world_)),
       learner_(agents::MakeLearner(cfg_.learner, cfg_.replay, *world_,
                                    static_cast<uint64_t>(cfg_.train.seed), cfg_.train.threads)),
-      store_(StoreSide(side_worlds_, world_->rows()), StoreSide(side_worlds_, world_->cols()),
-             world_->num_uavs(), cfg_.replay.capacity, learner_->obs_kind(), learner_->obs_frame(),
-             choices_.UsesMarginCosts(), !side_worlds_.empty()),
+      store_(LargestSide(worlds_, true), LargestSide(worlds_, false), world_->num_uavs(),
+             cfg_.replay.capacity, learner_->obs_kind(), learner_->obs_frame(),
+             choices_.UsesMarginCosts(), !cfg_.train.grid_sides.empty()),
       act_rng_(DeriveSeed(static_cast<uint64_t>(cfg_.train.seed), 0xAC7)) {
   // A per-UAV network of a UAV grounded so far would have no transitions to learn from.
   if (cfg_.scenario.fleet.fly_min > 0 && !cfg_.learner.shared_network) {
@@ -82,14 +89,10 @@ TrainingLoop::TrainingLoop(RunConfig cfg, std::string run_dir, TrainOptions opti
   // learner.expert_mix: the demonstrating planner flies that share of the UAV-steps;
   // learner.expert_labels: it labels every UAV-step with its move there.
   const bool teaches = cfg_.learner.expert_mix > 0 || cfg_.learner.expert_labels;
-  if (teaches) {
-    teacher_ = MakeTeacher(agents::DemonstrationPlanners(choices_.demonstrations).front(),
-                           cfg_.learner, *world_);
-  }
-  for (const auto& w : side_worlds_) {
-    side_envs_.push_back(std::make_unique<world::Env>(w));
+  for (const auto& w : worlds_) {
+    envs_.push_back(std::make_unique<world::Env>(w));
     if (teaches) {
-      side_teachers_.push_back(MakeTeacher(
+      teachers_.push_back(MakeTeacher(
           agents::DemonstrationPlanners(choices_.demonstrations).front(), cfg_.learner, *w));
     }
   }
@@ -103,12 +106,7 @@ void TrainingLoop::StartFresh() {
   // ---- curriculum: start from another run's primary networks ----
   if (!cfg_.train.init_from.empty()) learner_->InitFrom(cfg_.train.init_from);
   // ---- demonstrations (DQfD): planner episodes pinned in the replay, then pre-training ----
-  if (side_worlds_.empty()) {
-    RecordDemonstrations(cfg_.learner, world_, static_cast<uint64_t>(cfg_.train.seed), store_);
-  } else {
-    RecordDemonstrations(cfg_.learner, side_worlds_, static_cast<uint64_t>(cfg_.train.seed),
-                         store_);
-  }
+  RecordDemonstrations(cfg_.learner, worlds_, static_cast<uint64_t>(cfg_.train.seed), store_);
   for (int k = 0; k < cfg_.learner.pretrain_steps; ++k) learner_->PretrainStep(store_);
   // The run's wall time starts here, so that it counts this setup (many demonstration
   // episodes and their pre-training can take as long as the training itself).
@@ -134,10 +132,10 @@ TrainOutcome TrainingLoop::Run() {
       // ---- reset ----
       const uint64_t episode_seed = planners::EpisodeSeed(seed, loop_.episode);
       // train.grid_sides: the episode's grid, drawn from its seed.
-      const int side = SideIndex(episode_seed, static_cast<int>(side_worlds_.size()));
-      world::Env& env = side_envs_.empty() ? env_ : *side_envs_[static_cast<size_t>(side)];
-      world::Policy* teacher =
-          side_teachers_.empty() ? teacher_.get() : side_teachers_[static_cast<size_t>(side)].get();
+      const auto side =
+          static_cast<size_t>(SideIndex(episode_seed, static_cast<int>(envs_.size())));
+      world::Env& env = *envs_[side];
+      world::Policy* teacher = teachers_.empty() ? nullptr : teachers_[side].get();
       env.Reset(episode_seed);
       const std::vector<int>& precovered = midmission_.Draw(cfg_.train, env, episode_seed);
       if (!precovered.empty()) env.PreCover(precovered);

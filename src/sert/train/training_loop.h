@@ -75,18 +75,15 @@ class TrainingLoop {
   agents::LearnerChoices choices_;  // cfg_.learner's, parsed once
   std::string run_dir_;
   TrainOptions options_;
-  std::shared_ptr<const world::World> world_;
-  world::Env env_;
-  // train.grid_sides: one world, environment and teacher per side (empty: world_ and env_ fly
-  // every episode).
-  std::vector<std::shared_ptr<const world::World>> side_worlds_;
-  std::vector<std::unique_ptr<world::Env>> side_envs_;
-  std::vector<std::unique_ptr<world::Policy>> side_teachers_;
+  std::shared_ptr<const world::World> world_;  // the [area]'s: the learner's and run.json's
+  // The grids the episodes fly (train.grid_sides, else world_ alone), an environment for each
+  // and, with expert_mix > 0 or expert_labels, the demonstrating planner on each.
+  std::vector<std::shared_ptr<const world::World>> worlds_;
+  std::vector<std::unique_ptr<world::Env>> envs_;
+  std::vector<std::unique_ptr<world::Policy>> teachers_;
   std::unique_ptr<agents::Learner> learner_;
   replay::TransitionStore store_;
   Rng act_rng_;
-  // expert_mix > 0 or expert_labels: the demonstrating planner.
-  std::unique_ptr<world::Policy> teacher_;
   MidMissionStart midmission_;
   LoopState loop_;
   int checkpoint_episode_ = 0;  // episodes in the checkpoint on disk (0: none yet)
