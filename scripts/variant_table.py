@@ -11,27 +11,21 @@ missions each recipe finished out of the same episodes, and per family the varia
 coverage time paired per seed on the episodes both finished, averaged over the seeds (± the 95 %
 Student-t interval over the seeds where there are three or more).
 """
-import csv
 import os
 import statistics as st
 import sys
-from collections import defaultdict
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from ablation_table import interval  # noqa: E402
+from family_table import FAMILIES, from_csv  # noqa: E402
 
-FAMILIES = ['open', 'rooms', 'offices', 'shelves', 'blocks', 'caves']
 ROWS = ['free', 'guard', 'plus', 'plusguard']
 
 
 def read(path):
     """{(row, seed, size, family): {episode: (coverage_time_s, success)}}."""
-    out = defaultdict(dict)
-    with open(path) as f:
-        for r in csv.DictReader(f):
-            key = (r['row'], int(r['seed']), int(r['size']), r['family'])
-            out[key][int(r['episode'])] = (float(r['coverage_time_s']), int(r['success']))
-    return out
+    return {key: {e: (t, int(ok)) for e, t, ok in episodes}
+            for key, episodes in from_csv(path).items()}
 
 
 def main():

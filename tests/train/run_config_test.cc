@@ -74,17 +74,21 @@ namespace sert::train {
 namespace {
 
 // RunConfig::Validate runs when the config is read: a combination that cannot work is one
-// InputError naming its keys.
-std::string ReadError(const std::string& learner, const std::string& replay = "") {
+// InputError naming its keys. The error of paper-small with `text` (TOML tables) merged over
+// it, or "" when it reads.
+std::string ReadTomlError(const std::string& text) {
   toml::table t = config::ParseToml(world::FindPreset("paper-small"), "preset paper-small");
-  config::MergeInto(t,
-                    config::ParseToml("[learner]\n" + learner + "\n[replay]\n" + replay, "test"));
+  config::MergeInto(t, config::ParseToml(text, "test"));
   try {
     config::Read<RunConfig>(t, "run.toml");
   } catch (const InputError& e) {
     return e.what();
   }
   return "";
+}
+
+std::string ReadError(const std::string& learner, const std::string& replay = "") {
+  return ReadTomlError("[learner]\n" + learner + "\n[replay]\n" + replay);
 }
 
 TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
@@ -174,17 +178,6 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
 }
 
 // train.grid_sides needs what does not depend on the grid, and no cell of one grid.
-std::string ReadTomlError(const std::string& text) {
-  toml::table t = config::ParseToml(world::FindPreset("paper-small"), "preset paper-small");
-  config::MergeInto(t, config::ParseToml(text, "test"));
-  try {
-    config::Read<RunConfig>(t, "run.toml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(RunConfigValidate, GridSidesNeedASizeFreeLearner) {
   auto has = [](const std::string& s, const std::string& part) {
     return s.find(part) != std::string::npos;

@@ -11,6 +11,7 @@
 
 #include "common/temp_dir.h"
 #include "sert/core/atomic_file.h"
+#include "sert/replay/transition_store.h"
 #include "sert/train/run_config.h"
 #include "sert/train/trainer.h"
 
@@ -53,6 +54,12 @@ inline TrainOptions Quiet(int stop_after = 0) {
 }
 
 inline std::string Slurp(const std::filesystem::path& p) { return ReadFile(p); }
+
+// Loads the replay of `run`'s last checkpoint into `store` (made as the run makes its own).
+inline void LoadCheckpointReplay(const std::string& run, replay::TransitionStore& store) {
+  const std::string bytes = Slurp(std::filesystem::path(run) / "checkpoint" / "replay.bin");
+  store.Load(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), "replay.bin");
+}
 
 inline std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> out;

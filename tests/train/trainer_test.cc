@@ -24,6 +24,7 @@ namespace sert::train {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::LoadCheckpointReplay;
 using testing::Lines;
 using testing::Slurp;
 using testing::Split;
@@ -261,11 +262,10 @@ TEST(TrainerTest, WithExpertLabelsEveryStepTheLearnerFliesKeepsThePlannersMove) 
   cfg.learner.expert_labels = true;
   const std::string run = tmp.Sub("run");
   ASSERT_FALSE(Train(cfg, "", run, Quiet(2)).finished);  // stopped with a checkpoint
-  const std::string replay = Slurp(fs::path(run) / "checkpoint" / "replay.bin");
   auto world = world::World::Make(cfg.scenario);
   replay::TransitionStore store(world->rows(), world->cols(), world->num_uavs(),
                                 cfg.replay.capacity, world::ObsKind::kLocal);
-  store.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(), "replay.bin");
+  LoadCheckpointReplay(run, store);
   int labelled = 0, differ = 0;
   for (int64_t g = store.ring_begin(); g < store.capacity_groups(); ++g) {
     if (!store.IsTransitionGroup(g)) continue;
@@ -283,9 +283,7 @@ TEST(TrainerTest, WithExpertLabelsEveryStepTheLearnerFliesKeepsThePlannersMove) 
   cfg.learner.expert_labels = false;
   const std::string plain = tmp.Sub("plain");
   ASSERT_FALSE(Train(cfg, "", plain, Quiet(2)).finished);
-  const std::string plain_replay = Slurp(fs::path(plain) / "checkpoint" / "replay.bin");
-  store.Load(reinterpret_cast<const uint8_t*>(plain_replay.data()), plain_replay.size(),
-             "replay.bin");
+  LoadCheckpointReplay(plain, store);
   for (int64_t g = store.ring_begin(); g < store.capacity_groups(); ++g) {
     if (!store.IsTransitionGroup(g)) continue;
     for (int u = 0; u < store.uavs(); ++u) EXPECT_FALSE(store.Expert(g, u));
@@ -611,11 +609,10 @@ TEST(TrainerTest, AFleetDrawnPerEpisodeTrainsOnTheUavsThatFly) {
   cfg.train.episodes = 8;
   const std::string run = tmp.Sub("run");
   ASSERT_FALSE(Train(cfg, "", run, Quiet(6)).finished);  // stopped with a checkpoint
-  const std::string replay = Slurp(fs::path(run) / "checkpoint" / "replay.bin");
   auto world = world::World::Make(cfg.scenario);
   replay::TransitionStore store(world->rows(), world->cols(), world->num_uavs(),
                                 cfg.replay.capacity, world::ObsKind::kLocal);
-  store.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(), "replay.bin");
+  LoadCheckpointReplay(run, store);
   std::set<int> fleets;  // UAVs alive in each episode's first group
   bool start = true;     // the ring is written in order: an episode follows a final group
   for (int64_t g = store.ring_begin(); g < store.capacity_groups(); ++g) {
@@ -630,12 +627,8 @@ TEST(TrainerTest, AFleetDrawnPerEpisodeTrainsOnTheUavsThatFly) {
   EXPECT_GE(fleets.size(), 2u);
   EXPECT_EQ(fleets.count(0), 0u);
   EXPECT_EQ(ReadRunConfig(run).scenario.fleet.fly_min, 1);
-  // Same seed, same fleets: the resumed run ends as an uninterrupted one.
-  EXPECT_TRUE(Resume(run, Quiet()).finished);
-  const std::string straight = tmp.Sub("straight");
-  ASSERT_TRUE(Train(cfg, "", straight, Quiet()).finished);
-  EXPECT_TRUE(Slurp(fs::path(run) / "model.safetensors") ==
-              Slurp(fs::path(straight) / "model.safetensors"));
+  // Same seed, same fleets: a resumed run ends as an uninterrupted one.
+  ExpectResumeIsExact(cfg, {6});
 
   // Per-UAV networks learn from their own UAV's flights: refused in one line.
   cfg.learner.shared_network = false;
@@ -666,10 +659,9 @@ TEST(TrainerTest, GridSidesTrainOneRunOnGridsOfSeveralSizes) {
   cfg.train.episodes = 8;
   const std::string run = tmp.Sub("run");
   ASSERT_FALSE(Train(cfg, "", run, Quiet(6)).finished);
-  const std::string replay = Slurp(fs::path(run) / "checkpoint" / "replay.bin");
   replay::TransitionStore store(6, 6, 2, cfg.replay.capacity, world::ObsKind::kLocal,
                                 cfg.learner.Frame(), false, true);
-  store.Load(reinterpret_cast<const uint8_t*>(replay.data()), replay.size(), "replay.bin");
+  LoadCheckpointReplay(run, store);
   std::set<int> demo_sides, ring_sides;
   for (int64_t g = 0; g < store.capacity_groups(); ++g) {
     if (!store.IsTransitionGroup(g)) continue;
@@ -678,13 +670,7 @@ TEST(TrainerTest, GridSidesTrainOneRunOnGridsOfSeveralSizes) {
   }
   EXPECT_EQ(demo_sides, (std::set<int>{4, 5, 6}));
   EXPECT_GE(ring_sides.size(), 2u);
-  EXPECT_TRUE(Resume(run, Quiet()).finished);
-  const std::string straight = tmp.Sub("straight");
-  ASSERT_TRUE(Train(cfg, "", straight, Quiet()).finished);
-  EXPECT_TRUE(Slurp(fs::path(run) / "model.safetensors") ==
-              Slurp(fs::path(straight) / "model.safetensors"));
-  EXPECT_EQ(Slurp(fs::path(run) / "learning_curve.csv"),
-            Slurp(fs::path(straight) / "learning_curve.csv"));
+  ExpectResumeIsExact(cfg, {6});
   // A side out of range is one line; so is an exact teacher past its limits on any side,
   // before anything is written.
   cfg.train.grid_sides = {4, 1};
