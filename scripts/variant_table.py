@@ -33,7 +33,13 @@ def main():
         sys.exit(__doc__)
     base, variant = read(sys.argv[1]), read(sys.argv[2])
     both = {k[1] for k in base} & {k[1] for k in variant}
-    seeds = sorted(int(s) for s in sys.argv[3].split(',')) if len(sys.argv) == 4 else sorted(both)
+    seeds = sorted(both)
+    if len(sys.argv) == 4:
+        try:
+            seeds = sorted(int(s) for s in sys.argv[3].split(','))
+        except ValueError:
+            sys.exit(f'variant_table.py: SEEDS must be comma-separated integers, e.g. 1,2 '
+                     f'(got {sys.argv[3]!r})')
     missing = [s for s in seeds if s not in both]
     if missing:
         sys.exit(f'variant_table.py: seeds {missing} are not in both files')

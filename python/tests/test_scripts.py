@@ -88,10 +88,6 @@ class AblationTable(unittest.TestCase):
         self.assertIn('absent: no metrics.csv', p.stderr)
 
 
-if __name__ == '__main__':
-    unittest.main()
-
-
 VARIANT = os.path.join(SOURCE, 'scripts', 'variant_table.py')
 
 
@@ -141,3 +137,13 @@ class VariantTable(unittest.TestCase):
         p = self.run_table('1,4')
         self.assertNotEqual(p.returncode, 0)
         self.assertIn('seeds [4] are not in both files', p.stderr)
+
+    def test_seeds_that_are_not_integers_are_refused_in_one_line(self):
+        p = self.run_table('1 2')
+        self.assertNotEqual(p.returncode, 0)
+        self.assertEqual(p.stderr.strip().count('\n'), 0, p.stderr)
+        self.assertIn("SEEDS must be comma-separated integers, e.g. 1,2 (got '1 2')", p.stderr)
+
+
+if __name__ == '__main__':
+    unittest.main()
