@@ -62,6 +62,7 @@ Scenario LoadRunScenario(const std::string& run_dir, const std::vector<std::stri
   const std::string path = (fs::path(run) / "config.toml").string();
   if (!fs::exists(path)) ThrowInput("'{}' is not a run directory: {} is missing", run, path);
   toml::table table = config::ParseTomlFile(path);
+  train::DropTrainingGrids(table);
   for (const std::string& o : overrides) config::ApplyOverride(table, o);
   return Build(table, path, "", fs::path(run_dir).filename().string(), true);
 }

@@ -108,7 +108,10 @@ void RunEval(const EvalArgs& args) {
       ThrowInput(
           "--set {}: eval flies the run's trained {}; --set changes the scenario only ([area], "
           "[map], [fleet], [rules], [comms], [rewards], [faults])",
-          o, table == "learner" ? "learner" : table == "replay" ? "learner's replay" : "run");
+          o,
+          table == "learner"  ? "learner"
+          : table == "replay" ? "learner's replay"
+                              : "run");
     }
   }
   ConfigSource src;
@@ -123,6 +126,7 @@ void RunEval(const EvalArgs& args) {
     const std::string path = (fs::path(run) / "config.toml").string();
     if (!fs::exists(path)) ThrowInput("'{}' is not a run directory: {} is missing", run, path);
     src.table = config::ParseTomlFile(path);
+    train::DropTrainingGrids(src.table);
     src.source = path;
     src.name = fs::path(args.run_dir).filename().string();
     if (!args.scenario.map_file.empty()) {
@@ -149,7 +153,8 @@ void RunEval(const EvalArgs& args) {
                                             *sc.world, plus, args.loop_guard, algo);
 
   std::unique_ptr<fault::LookaheadPolicy> lookahead;
-  if (args.lookahead > 0) lookahead = std::make_unique<fault::LookaheadPolicy>(*policy, args.lookahead);
+  if (args.lookahead > 0)
+    lookahead = std::make_unique<fault::LookaheadPolicy>(*policy, args.lookahead);
   world::Policy& flown = lookahead ? static_cast<world::Policy&>(*lookahead) : *policy;
 
   const FolderLock lock(args.out_dir, "--out");

@@ -95,6 +95,7 @@ Rendered RunTrainedEpisode(const RenderArgs& args, uint64_t seed, planners::Trac
   ConfigSource src;
   src.source = (fs::path(member) / "config.toml").string();
   src.table = config::ParseTomlFile(src.source);
+  train::DropTrainingGrids(src.table);
   src.name = fs::path(args.run_dir).filename().string();
   for (const std::string& o : args.scenario.overrides) config::ApplyOverride(src.table, o);
   const LoadedScenario sc = BuildScenario(src, ReadConfig<train::RunConfig>(src).scenario);

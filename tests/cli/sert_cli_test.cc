@@ -383,6 +383,24 @@ TEST_F(SertCli, TheFleetFreeGeneralModelFliesSertDqnPlusWithALargerFleetOnALarge
                    "--set learner.uav_id_input=true: eval flies the run's trained learner");
 }
 
+TEST_F(SertCli, ARunTrainedOverSeveralGridSidesFliesAMapAndRenders) {
+  // train.grid_sides names its training's grids, not the grid the run flies: eval with --map
+  // and render with a map.file override fly that one map (both were refused, naming the sides).
+  ASSERT_EQ(Run("train --preset paper-small --learner-preset dqn-window "
+                "--set 'train.grid_sides=[4, 5]' --set learner.mixer_state='\"summary\"' "
+                "--episodes 2 --seed 1 --threads 1 --out sides"),
+            0)
+      << err_;
+  ASSERT_EQ(Run("eval --run sides --map floor_small --loop-guard --episodes 1 --seed 1 --out e"), 0)
+      << err_;
+  EXPECT_THAT(Slurp(dir_ / "e" / "summary.json"), HasSubstr("floor_small"));
+  const std::string map = std::string(SERT_SOURCE_DIR) + "/maps/floor_small.map";
+  ASSERT_EQ(
+      Run(fmt::format("render --run sides --set map.file='\"{}\"' --seed 1 --html v.html", map)), 0)
+      << err_;
+  EXPECT_TRUE(fs::exists(dir_ / "v.html"));
+}
+
 TEST_F(SertCli, AWindowModelFliesAnotherMapButSertDqnPlusNeedsItsOwnSize) {
   // models/paper-large (15 x 15, 5 UAVs, the window observation) on the 20 x 10 sample map:
   // its shared network flies it; SERT-DQN+ needs the mixer trained for the run's grid and is
