@@ -8,8 +8,8 @@ import unittest
 
 import numpy as np
 
-from helpers import (HAVE_SERT, PAPER_SMALL_RUN, TempDirCase, needs_cli, needs_module, read_csv,
-                     run_cli)
+from helpers import (HAVE_SERT, PAPER_SMALL_RUN, SOURCE_DIR, TempDirCase, needs_cli, needs_module,
+                     read_csv, run_cli)
 
 if HAVE_SERT:
     import sert
@@ -121,6 +121,27 @@ class RunsTest(TempDirCase):
         self.assertEqual(run.env_kwargs["obs_kind"], "local-only")
         self.assertIn("uav1.uav1.0.weight", run.networks)
         self.assertEqual(run.networks["uav0.uav0.0.weight"].shape[1], 5 * 81 + 2)
+
+    def test_a_run_over_several_grid_sides_flies_a_map_of_its_own(self):
+        # train.grid_sides names the run's training grids: evaluate with a map.file override
+        # flies that map, as `sert eval --map` does (both were refused, naming the sides).
+        run_dir = os.path.join(self.tmp, "sides")
+        code, _, err = run_cli("train", "--preset", "paper-small", "--learner-preset", "dqn-window",
+                               "--episodes", "2", "--seed", "1", "--threads", "1",
+                               "--set", "train.grid_sides=[4, 5]",
+                               "--set", "learner.mixer_state=\"summary\"", "--out", run_dir)
+        self.assertEqual(code, 0, err)
+        floor = os.path.join(SOURCE_DIR, "maps", "floor_small.map")
+        out = os.path.join(self.tmp, "floor")
+        code, _, err = run_cli("eval", "--run", run_dir, "--map", floor, "--loop-guard",
+                               "--episodes", "2", "--seed", "1", "--out", out)
+        self.assertEqual(code, 0, err)
+        metrics = read_csv(os.path.join(out, "metrics.csv"))
+        cols = sert.evaluate(run=run_dir, overrides=[f'map.file="{floor}"'], episodes=2, seed=1,
+                             loop_guard=True)
+        for k, row in enumerate(metrics):
+            for name in ("coverage_time_s", "overlap_cells", "success"):
+                self.assertEqual(float(cols[name][k]), float(row[name]), (k, name))
 
     def test_act_on_batches(self):
         run = sert.load_run(PAPER_SMALL_RUN)
