@@ -1,7 +1,6 @@
 // Scenario loading for the Python module (see scenario_source.h).
 #include "scenario_source.h"
 
-#include <algorithm>
 #include <filesystem>
 
 #include "sert/core/config.h"
@@ -54,17 +53,9 @@ Scenario LoadScenario(const std::string& preset, const std::string& scenario_fil
 }
 
 Scenario LoadRunScenario(const std::string& run_dir, const std::vector<std::string>& overrides) {
-  std::string run = run_dir;
-  if (train::IsBankRun(run)) {
-    const auto sizes = train::BankFleetSizes(run);
-    run = train::BankMemberDir(run, *std::max_element(sizes.begin(), sizes.end()));
-  }
-  const std::string path = (fs::path(run) / "config.toml").string();
-  if (!fs::exists(path)) ThrowInput("'{}' is not a run directory: {} is missing", run, path);
-  toml::table table = config::ParseTomlFile(path);
-  train::DropTrainingGrids(table);
-  for (const std::string& o : overrides) config::ApplyOverride(table, o);
-  return Build(table, path, "", fs::path(run_dir).filename().string(), true);
+  train::RunScenarioTable run = train::ReadRunScenarioTable(run_dir);
+  for (const std::string& o : overrides) config::ApplyOverride(run.table, o);
+  return Build(run.table, run.path, "", fs::path(run_dir).filename().string(), true);
 }
 
 }  // namespace sert::py

@@ -9,7 +9,6 @@
 // survivors of failures switch to the member for the new size.
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -118,16 +117,9 @@ void RunEval(const EvalArgs& args) {
   const bool own_scenario = args.scenario.scenario_file.empty() && args.scenario.preset.empty();
   if (own_scenario) {
     // The run's own scenario (its saved config; a bank's largest fleet), with --map / --set.
-    std::string run = args.run_dir;
-    if (train::IsBankRun(run)) {
-      const auto sizes = train::BankFleetSizes(run);
-      run = train::BankMemberDir(run, *std::max_element(sizes.begin(), sizes.end()));
-    }
-    const std::string path = (fs::path(run) / "config.toml").string();
-    if (!fs::exists(path)) ThrowInput("'{}' is not a run directory: {} is missing", run, path);
-    src.table = config::ParseTomlFile(path);
-    train::DropTrainingGrids(src.table);
-    src.source = path;
+    train::RunScenarioTable run = train::ReadRunScenarioTable(args.run_dir);
+    src.table = std::move(run.table);
+    src.source = run.path;
     src.name = fs::path(args.run_dir).filename().string();
     if (!args.scenario.map_file.empty()) {
       const std::string map = ResolveMapArgument(args.scenario.map_file);

@@ -12,7 +12,6 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -86,16 +85,11 @@ Rendered RunTrainedEpisode(const RenderArgs& args, uint64_t seed, planners::Trac
   }
   if (!args.plan_file.empty()) ThrowInput("--plan goes with --planner plan, not with --run");
   // A bank run's scenario is its largest member's (as sert eval).
-  std::string member = args.run_dir;
-  if (train::IsBankRun(member)) {
-    const auto sizes = train::BankFleetSizes(member);
-    member = train::BankMemberDir(member, *std::max_element(sizes.begin(), sizes.end()));
-  }
-  const train::RunConfig run_cfg = train::ReadRunConfig(member);
+  train::RunScenarioTable run = train::ReadRunScenarioTable(args.run_dir);
+  const train::RunConfig run_cfg = train::ReadRunConfig(run.member);
   ConfigSource src;
-  src.source = (fs::path(member) / "config.toml").string();
-  src.table = config::ParseTomlFile(src.source);
-  train::DropTrainingGrids(src.table);
+  src.source = run.path;
+  src.table = std::move(run.table);
   src.name = fs::path(args.run_dir).filename().string();
   for (const std::string& o : args.scenario.overrides) config::ApplyOverride(src.table, o);
   const LoadedScenario sc = BuildScenario(src, ReadConfig<train::RunConfig>(src).scenario);

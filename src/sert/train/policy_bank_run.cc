@@ -93,6 +93,22 @@ std::vector<int> BankFleetSizes(const std::string& run_dir) {
   return sizes;
 }
 
+RunScenarioTable ReadRunScenarioTable(const std::string& run_dir) {
+  RunScenarioTable out;
+  out.member = run_dir;
+  if (IsBankRun(run_dir)) {
+    const auto sizes = BankFleetSizes(run_dir);
+    out.member = BankMemberDir(run_dir, *std::max_element(sizes.begin(), sizes.end()));
+  }
+  out.path = (fs::path(out.member) / "config.toml").string();
+  if (!fs::exists(out.path)) {
+    ThrowInput("'{}' is not a run directory: {} is missing", out.member, out.path);
+  }
+  out.table = config::ParseTomlFile(out.path);
+  if (toml::table* train = out.table["train"].as_table()) train->erase("grid_sides");
+  return out;
+}
+
 std::string RunForFleet(const std::string& run_dir, int k) {
   if (!IsBankRun(run_dir)) return run_dir;
   const auto sizes = BankFleetSizes(run_dir);

@@ -39,6 +39,18 @@ bool IsBankRun(const std::string& run_dir);
 std::vector<int> BankFleetSizes(const std::string& run_dir);
 std::string BankMemberDir(const std::string& run_dir, int k);
 
+// The config.toml of the run that RUN_DIR flies by default (RUN_DIR itself, or a bank's
+// member for its largest fleet), read as the scenario it flies (sert eval and render, Python's
+// run scenarios): the table without train.grid_sides, whose sides were its training's grids,
+// since a run flies the one grid its scenario describes (a map file or starts included).
+// InputError when RUN_DIR holds no run.
+struct RunScenarioTable {
+  std::string member;  // the run directory read
+  std::string path;    // its config.toml
+  toml::table table;
+};
+RunScenarioTable ReadRunScenarioTable(const std::string& run_dir);
+
 // The run that flies a fleet of `k`: RUN_DIR itself for an ordinary run, the member for a
 // bank (InputError when the bank has no member for k).
 std::string RunForFleet(const std::string& run_dir, int k);

@@ -155,10 +155,6 @@ RunConfig PresetRunConfig(std::string_view scenario_preset, std::string_view lea
   return config::Read<RunConfig>(t, source);
 }
 
-void DropTrainingGrids(toml::table& run_config) {
-  if (toml::table* train = run_config["train"].as_table()) train->erase("grid_sides");
-}
-
 std::string ConfigHash(const RunConfig& cfg) {
   return fmt::format("{:016x}", config::Fnv1a(config::ToToml(cfg)));
 }

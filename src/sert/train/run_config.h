@@ -82,11 +82,6 @@ struct RunConfig {
 // L` trains when no other key is given. An unknown name is an InputError.
 RunConfig PresetRunConfig(std::string_view scenario_preset, std::string_view learner_preset);
 
-// A trained run's config.toml read as the scenario it flies (sert eval and render, Python's
-// run scenarios): the table without train.grid_sides, whose sides were its training's grids.
-// The run flies the one grid its scenario describes, which may be a map file or name starts.
-void DropTrainingGrids(toml::table& run_config);
-
 // What identifies a resolved config (run.json's and the model's `config_hash`): FNV-1a of its
 // TOML as 16 hex digits. The seed is part of the config, so equal hashes train equal networks.
 std::string ConfigHash(const RunConfig& cfg);
