@@ -47,7 +47,7 @@ void BindScenario(pyb::module_& m) {
   pyb::class_<ObsOptions>(m, "ObsOptions")
       .def(pyb::init(&ParseObsOptions), pyb::arg("frame") = "absolute", pyb::arg("kind") = "local",
            pyb::arg("window_radius") = 4, pyb::arg("coarse_block") = 3,
-           pyb::arg("coarse_radius") = 4)
+           pyb::arg("coarse_radius") = 4, pyb::arg("idle_input") = false)
       .def_property_readonly("frame", [](const ObsOptions& o) { return FrameName(o.spec.frame); })
       .def_property_readonly("kind",
                              [](const ObsOptions& o) {
@@ -58,7 +58,8 @@ void BindScenario(pyb::module_& m) {
       .def_property_readonly("coarse_block",
                              [](const ObsOptions& o) { return o.spec.coarse_block; })
       .def_property_readonly("coarse_radius",
-                             [](const ObsOptions& o) { return o.spec.coarse_radius; });
+                             [](const ObsOptions& o) { return o.spec.coarse_radius; })
+      .def_property_readonly("idle_input", [](const ObsOptions& o) { return o.spec.idle_input; });
 }
 
 }  // namespace sert::py

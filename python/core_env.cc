@@ -15,7 +15,7 @@ using world::Env;
 using world::Move;
 
 ObsOptions ParseObsOptions(const std::string& frame, const std::string& kind, int window_radius,
-                           int coarse_block, int coarse_radius) {
+                           int coarse_block, int coarse_radius, bool idle_input) {
   ObsOptions o;
   if (frame == "absolute") {
     o.spec = world::ObsFrame::kAbsolute;
@@ -30,9 +30,14 @@ ObsOptions ParseObsOptions(const std::string& frame, const std::string& kind, in
           "1..32, 1..32, 0..32, as learner.window_radius, coarse_block, coarse_radius)",
           window_radius, coarse_block, coarse_radius);
     }
-    o.spec = world::ObsSpec(world::ObsFrame::kWindow, window_radius, coarse_block, coarse_radius);
+    o.spec = world::ObsSpec(world::ObsFrame::kWindow, window_radius, coarse_block, coarse_radius,
+                            idle_input);
   } else {
     ThrowInput("observation = '{}': expected one of absolute, egocentric, window", frame);
+  }
+  if (idle_input && o.spec.frame != world::ObsFrame::kWindow) {
+    ThrowInput("idle_input = True is a scalar of the window observation (observation = '{}')",
+               frame);
   }
   if (kind == "local") {
     o.kind = world::ObsKind::kLocal;

@@ -31,7 +31,7 @@ struct ObsOptions {
 // frame "absolute" | "egocentric" | "window", kind "local" | "local-only" (InputError naming
 // the value otherwise).
 ObsOptions ParseObsOptions(const std::string& frame, const std::string& kind, int window_radius,
-                           int coarse_block, int coarse_radius);
+                           int coarse_block, int coarse_radius, bool idle_input);
 std::string FrameName(world::ObsFrame frame);
 
 int ObsSize(const world::World& world, const ObsOptions& obs);

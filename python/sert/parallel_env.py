@@ -80,14 +80,16 @@ def load_scenario(preset="paper-small", scenario=None, overrides=None, run=None,
 
 
 def obs_options(observation="absolute", obs_kind="local", window_radius=4, coarse_block=3,
-                coarse_radius=4):
+                coarse_radius=4, idle_input=False):
     """The learner's observation encoding (world/observation.h; README "Learning"); the radii
-    and block take learner.window_radius's, coarse_block's and coarse_radius's ranges."""
+    and block take learner.window_radius's, coarse_block's and coarse_radius's ranges, and
+    ``idle_input`` is learner.idle_input (the window frame only)."""
     return _sert.ObsOptions(checks.text("observation", observation),
                             checks.text("obs_kind", obs_kind),
                             checks.integer("window_radius", window_radius, 1, 32),
                             checks.integer("coarse_block", coarse_block, 1, 32),
-                            checks.integer("coarse_radius", coarse_radius, 0, 32))
+                            checks.integer("coarse_radius", coarse_radius, 0, 32),
+                            checks.flag("idle_input", idle_input))
 
 
 def _check_seed(seed):
@@ -107,14 +109,16 @@ class ParallelEnv:
 
     def __init__(self, preset="paper-small", scenario=None, overrides=None, seed=0,
                  observation="absolute", obs_kind="local", window_radius=4, coarse_block=3,
-                 coarse_radius=4, render_mode=None, run=None, map=None, strict=False):
+                 coarse_radius=4, render_mode=None, run=None, map=None, strict=False,
+                 idle_input=False):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: expected None, 'ansi' or 'rgb_array'")
         self.render_mode = render_mode
         self.strict = checks.flag("strict", strict)
         _check_seed(seed)
         self.scenario = load_scenario(preset, scenario, overrides, run, map)
-        self.obs = obs_options(observation, obs_kind, window_radius, coarse_block, coarse_radius)
+        self.obs = obs_options(observation, obs_kind, window_radius, coarse_block, coarse_radius,
+                               idle_input)
         self._core = _sert.CoreEnv(self.scenario, self.obs, int(seed))
         n = self._core.num_uavs
         self.possible_agents = [f"uav_{i}" for i in range(n)]

@@ -82,6 +82,8 @@ class Run:
         self.env_kwargs = {"observation": o.frame, "obs_kind": o.kind,
                            "window_radius": o.window_radius, "coarse_block": o.coarse_block,
                            "coarse_radius": o.coarse_radius}
+        if o.idle_input:  # only where set, so the keyword reads as before for other runs
+            self.env_kwargs["idle_input"] = True
 
 
 def load_run(path, fleet=None):

@@ -43,13 +43,13 @@ _KTH_LEGAL = _kth_legal_table()
 class VectorEnv:
     def __init__(self, preset="paper-small", num_envs=64, seed=0, scenario=None, overrides=None,
                  observation="absolute", obs_kind="local", window_radius=4, coarse_block=3,
-                 coarse_radius=4, threads=1, map=None):
+                 coarse_radius=4, threads=1, map=None, idle_input=False):
         seed = _check_seed(seed)
         num_envs = checks.integer("num_envs", num_envs, 1, 1_000_000)
         threads = checks.integer("threads", threads, 1, 64)
         self.scenario = load_scenario(preset, scenario, overrides, map=map)
         self.obs_opts = obs_options(observation, obs_kind, window_radius, coarse_block,
-                                    coarse_radius)
+                                    coarse_radius, idle_input)
         self._core = _sert.VectorEnv(self.scenario, self.obs_opts, num_envs, seed, threads)
         self.num_envs = self._core.num_envs
         self.num_uavs = self._core.num_uavs

@@ -143,6 +143,24 @@ class RunsTest(TempDirCase):
             for name in ("coverage_time_s", "overlap_cells", "success"):
                 self.assertEqual(float(cols[name][k]), float(row[name]), (k, name))
 
+    def test_a_run_with_the_idle_input_flies_eval_action_for_action(self):
+        # learner.idle_input: the observation has one scalar more, the environment a run
+        # makes from env_kwargs holds it, and the policy flies eval's moves.
+        run_dir = os.path.join(self.tmp, "idle")
+        code, _, err = run_cli("train", "--preset", "paper-small", "--learner-preset", "dqn-window",
+                               "--episodes", "3", "--seed", "2", "--threads", "1",
+                               "--set", "learner.idle_input=true", "--out", run_dir)
+        self.assertEqual(code, 0, err)
+        run, env = self.compare_with_eval(run_dir, seed=3, episodes=3)
+        self.assertTrue(run.env_kwargs["idle_input"])
+        self.assertEqual(run.policy.obs_size, 821)
+        obs, _ = env.reset(seed=3)
+        self.assertEqual(obs["uav_0"].shape, (821,))
+        self.assertEqual(obs["uav_0"][-1], 0.0)  # no step taken yet
+        self.assertNotIn("idle_input", sert.load_run(PAPER_SMALL_RUN).env_kwargs)
+        with self.assertRaisesRegex(ValueError, "idle_input = True is a scalar of the window"):
+            sert.parallel_env(idle_input=True)
+
     def test_act_on_batches(self):
         run = sert.load_run(PAPER_SMALL_RUN)
         venv = sert.VectorEnv(preset="paper-small", num_envs=3, seed=0, **run.env_kwargs)

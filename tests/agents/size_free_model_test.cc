@@ -257,6 +257,50 @@ TEST(SizeFreeModel, AMixerOfTheOtherStateIsRefusedNamingBoth) {
   EXPECT_EQ(WeightsOnAScaledView(*other_width, 12), w1);
 }
 
+// learner.idle_input: the window's idle scalar is one more input of the networks, written in
+// the model's metadata; a file that differs is refused naming the key, and the model still
+// flies another grid.
+TEST(SizeFreeModel, TheIdleInputIsPartOfTheModel) {
+  const auto small = testing::MakeTestWorld(4, 4, 2);
+  LearnerConfig idle = WindowConfig(true);
+  idle.idle_input = true;
+  TempDir dir;
+  const std::string with = dir.Sub("idle.safetensors");
+  const std::string without = dir.Sub("plain.safetensors");
+  const auto trained = MakeLearner(idle, TinyReplay(), *small, 7, 1);
+  trained->SaveModel(with, {});
+  MakeLearner(WindowConfig(true), TinyReplay(), *small, 7, 1)->SaveModel(without, {});
+  const Refusal cases[] = {
+      {WindowConfig(true), with,
+       "the file's networks read the idle input, this learner's do not (learner.idle_input = "
+       "false)"},
+      {idle, without,
+       "the file's networks do not read the idle input, this learner's do (learner.idle_input = "
+       "true)"},
+  };
+  ExpectRefused(cases, *small);
+
+  const auto large = testing::MakeTestWorld(9, 9, 3);
+  const auto flown = MakeLearner(idle, TinyReplay(), *large, 1, 1);
+  flown->LoadModel(with);
+  // The input reaches the network: the same view with and without idle steps.
+  std::vector<uint8_t> cdm(81, 0);
+  world::LocalView v;
+  v.rows = v.cols = 9;
+  v.cdm = cdm.data();
+  v.self = {4, 4};
+  auto q = [&](int idle_steps) {
+    v.idle_steps = idle_steps;
+    std::array<float, 4> out{};
+    const int net = 0;
+    flown->ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1),
+                      nullptr, std::span<std::array<float, 4>>(&out, 1), {});
+    return out;
+  };
+  EXPECT_NE(q(0), q(32));
+  EXPECT_EQ(q(32), q(100));  // saturated
+}
+
 LearnerConfig PerUavConfig() {
   LearnerConfig cfg = SummaryConfig();
   cfg.uav_id_input = false;

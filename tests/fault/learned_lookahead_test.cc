@@ -46,6 +46,7 @@ LookaheadPolicy::State Model(int cells, std::vector<Pos> pos) {
   LookaheadPolicy::State s;
   s.cdm.assign(static_cast<size_t>(cells), 0);
   s.pos = std::move(pos);
+  s.idle.assign(s.pos.size(), 0);
   return s;
 }
 
@@ -224,8 +225,9 @@ TEST(LearnedLookahead, RefusesAHorizonOutOfRangeAndALearnerOnItsOwnMap) {
   auto learner = FixedLearner(*w, 1);
   FaultTolerantPolicy inner(learner, {}, ExecutionMode::kStale, "sert-dqn");
   EXPECT_NE(ErrorOf([&] { LookaheadPolicy(inner, 0); }).find("[1, 100000]"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { LookaheadPolicy(inner, LookaheadPolicy::kMaxHorizon + 1); })
-                .find("--lookahead"),
+  EXPECT_NE(ErrorOf([&] {
+              LookaheadPolicy(inner, LookaheadPolicy::kMaxHorizon + 1);
+            }).find("--lookahead"),
             std::string::npos);
   auto madqn = FixedLearner(*w, 1, "madqn");
   FaultTolerantPolicy own(madqn, {}, ExecutionMode::kStale, "madqn");

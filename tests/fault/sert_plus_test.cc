@@ -15,6 +15,7 @@
 #include "sert/core/error.h"
 #include "sert/fault/fault_runner.h"
 #include "sert/fault/fault_tolerant_policy.h"
+#include "sert/fault/lost_uav_replica.h"
 #include "sert/planners/rollout.h"
 #include "sert/train/evaluate.h"
 #include "sert/world/observation.h"
@@ -180,6 +181,40 @@ TEST(SertPlus, LostUavActsOnTheFormulaAndTheUgvShadowsItOnItsOwnView) {
   EXPECT_EQ(wrong, 0);
   EXPECT_EQ(policy.prediction_stats().predicted_cells, static_cast<int>(predicted.size()));
   EXPECT_EQ(policy.prediction_stats().wrong_predictions, 0);
+}
+
+// The replica counts the lost UAV's idle steps (Env::idle_steps) as the UAV does: from the
+// count it had when last heard, one more per step into a cell the replica's map shows
+// covered, zero on a new cell. On an open grid with nothing hidden they agree at every step.
+TEST(SertPlus, TheReplicaCountsTheLostUavsIdleStepsAsTheUavDoes) {
+  using world::Move;
+  world::Env env(world::World::Make(OpenScenario(2, 4, {{0, 0}})));
+  env.Reset(1);
+  auto step = [&](Move m) {
+    const Move joint[1] = {m};
+    env.Step(joint);
+  };
+  step(Move::kRight);
+  step(Move::kLeft);
+  ASSERT_EQ(env.idle_steps(0), 1);
+  LostUavReplica replica;
+  replica.Reset(1, 2, 4);
+  replica.Heard(env, 0);
+  EXPECT_EQ(replica.idle_steps(0), 1);
+  replica.HeardTarget(0, world::Apply(env.pos(0), Move::kRight));
+  step(Move::kRight);  // onto (0, 1), covered
+  const Move lost_moves[] = {Move::kDown, Move::kLeft, Move::kRight, Move::kRight, Move::kUp};
+  for (Move m : lost_moves) {
+    replica.Advance(env, 0);
+    EXPECT_EQ(replica.pos(0), env.pos(0));
+    EXPECT_EQ(replica.idle_steps(0), env.idle_steps(0)) << "at " << env.step();
+    EXPECT_EQ(replica.View(env, 0).idle_steps, env.idle_steps(0));
+    replica.Decide(0, m);
+    step(m);
+  }
+  replica.Advance(env, 0);
+  EXPECT_EQ(replica.idle_steps(0), env.idle_steps(0));
+  EXPECT_EQ(env.idle_steps(0), 0);  // (0, 2) was new
 }
 
 // A SERT-DQN learner with scripted values: Q = `heard` on a connected view, `lost` on a

@@ -170,6 +170,63 @@ TEST(TransitionStoreTest, EgocentricSnapshotsEncodeAsTheLiveObservation) {
   EXPECT_GT(checked, 1000);
 }
 
+// A store of the window frame with the idle input keeps each snapshot's idle steps: its
+// encodings equal the live ones, idle scalar included, through a checkpoint too; without the
+// input the store has one byte less per snapshot.
+TEST(TransitionStoreTest, IdleStepsEncodeAsTheLiveObservation) {
+  const world::ObsSpec spec{world::ObsFrame::kWindow, 2, 2, 1, true};
+  auto world = MakeTestWorld(5, 4, 2, [](ScenarioConfig& c) { c.map.obstacles = 2; });
+  Env env(world);
+  env.Reset(5);
+  TransitionStore store(5, 4, 2, 30'000, world::ObsKind::kLocal, spec);
+  ASSERT_EQ(store.local_size(), world::LocalObsSize(5, 4, spec));
+  EXPECT_EQ(TransitionStore::BytesPerTransition(5, 4, 2, false, false, true),
+            TransitionStore::BytesPerTransition(5, 4, 2) + 1);
+  Rng rng(6);
+  uint64_t next_seed = 6;
+  int64_t group = 0;
+  struct Checked {
+    int64_t group;
+    int uav;
+    std::vector<float> live;
+  };
+  std::vector<Checked> checked;
+  int idle = 0;
+  for (int t = 0; t < 400; ++t) {
+    if (env.done()) env.Reset(next_seed++);
+    std::vector<std::vector<float>> live(2);
+    for (int i = 0; i < 2; ++i) {
+      if (!env.alive(i)) continue;
+      world::LocalScratch scratch;
+      const auto v = world::MakeLocalView(env, i, world::ObsKind::kLocal, scratch, spec);
+      live[static_cast<size_t>(i)].resize(static_cast<size_t>(store.local_size()));
+      world::EncodeLocal(v, live[static_cast<size_t>(i)].data());
+      idle += env.idle_steps(i) > 0 ? 1 : 0;
+      store.Stage(env, i);
+      env.Choose(i, RandomLegalMove(env, i, rng));
+    }
+    env.Step();
+    store.Commit(env);
+    for (int i = 0; i < 2; ++i) {
+      if (live[static_cast<size_t>(i)].empty()) continue;
+      EXPECT_EQ(StoredLocal(store, group, i), live[static_cast<size_t>(i)]) << "step " << t;
+      checked.push_back({group, i, live[static_cast<size_t>(i)]});
+    }
+    group = (group + (env.done() ? 2 : 1)) % store.capacity_groups();
+  }
+  EXPECT_GT(checked.size(), 600u);
+  EXPECT_GT(idle, 200);  // random moves retrace covered cells often
+  std::vector<uint8_t> saved;
+  store.Save(saved);
+  TransitionStore loaded(5, 4, 2, 30'000, world::ObsKind::kLocal, spec);
+  loaded.Load(saved.data(), saved.size(), "ckpt/replay.bin");
+  for (const Checked& c : checked) EXPECT_EQ(StoredLocal(loaded, c.group, c.uav), c.live);
+  // A store without the input does not read this one's records.
+  TransitionStore plain(5, 4, 2, 30'000, world::ObsKind::kLocal,
+                        world::ObsSpec{world::ObsFrame::kWindow, 2, 2, 1});
+  EXPECT_THROW(plain.Load(saved.data(), saved.size(), "ckpt/replay.bin"), InputError);
+}
+
 // A sized store (train.grid_sides) holds snapshots of grids of several sizes, each encoding
 // as the live window view and summary state of its own grid, through a checkpoint too.
 TEST(TransitionStoreTest, ASizedStoreHoldsEachGridOnItsOwn) {

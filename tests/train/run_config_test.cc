@@ -123,6 +123,11 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
   EXPECT_EQ(ReadError("shared_network = true\nuav_id_input = false"), "");
   EXPECT_TRUE(has(ReadError("shared_network = false\nuav_id_input = false"),
                   "learner.uav_id_input = false applies to one network shared by the UAVs"));
+  // The idle input is a scalar of the window observation.
+  EXPECT_EQ(ReadError("observation = \"window\"\nidle_input = true"), "");
+  EXPECT_TRUE(has(ReadError("idle_input = true"),
+                  "learner.idle_input = true is a scalar of the window observation: "
+                  "learner.observation must be \"window\" (it is \"absolute\")"));
   // The summary state is a mixer's input: MADQN and VDN have no mixer reading it.
   EXPECT_EQ(ReadError("mixer_state = \"summary\"\nstate_blocks = 6"), "");
   EXPECT_EQ(ReadError("algo = \"qmix\"\nmixer_state = \"summary\""), "");

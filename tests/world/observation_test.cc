@@ -450,6 +450,49 @@ TEST(WindowFrame, FineWindowCoarseBlocksAndMoveScalarsOnAHandBuiltView) {
   EXPECT_EQ(scalars[6 + static_cast<int>(Move::kRight)], -1.0f);
 }
 
+// Env::idle_steps counts the steps since the UAV last entered a cell its CDM did not show
+// covered (a hover counts); the idle input is one more scalar, min(1, steps / kIdleScale),
+// after the window's own, which it leaves as they are.
+TEST(WindowFrame, TheIdleInputCountsStepsWithoutANewCell) {
+  Env env = MakeEnv(AsciiScenario("....\n....", {{0, 0}}));
+  EXPECT_EQ(env.idle_steps(0), 0);
+  StepJoint(env, {kR});  // (0, 1) new
+  EXPECT_EQ(env.idle_steps(0), 0);
+  StepJoint(env, {kL});  // back onto the start: covered
+  EXPECT_EQ(env.idle_steps(0), 1);
+  StepJoint(env, {kR});
+  EXPECT_EQ(env.idle_steps(0), 2);
+  env.ChooseUnmasked(0, kU);  // off the grid: it hovers
+  env.Step();
+  EXPECT_EQ(env.idle_steps(0), 3);
+  StepJoint(env, {kD});  // (1, 1) new
+  EXPECT_EQ(env.idle_steps(0), 0);
+  for (int k = 0; k < 40; ++k) StepJoint(env, {k % 2 == 0 ? kU : kD});
+  EXPECT_EQ(env.idle_steps(0), 40);
+
+  const ObsSpec plain{ObsFrame::kWindow, 2, 2, 1};
+  const ObsSpec idle{ObsFrame::kWindow, 2, 2, 1, true};
+  EXPECT_TRUE(idle.Idle());
+  EXPECT_FALSE(ObsSpec(ObsFrame::kAbsolute, 2, 2, 1, true).Idle());
+  ASSERT_EQ(LocalObsSize(2, 4, idle), LocalObsSize(2, 4, plain) + 1);
+  LocalScratch scratch;
+  LocalView v = MakeLocalView(env, 0, ObsKind::kLocal, scratch, idle);
+  EXPECT_EQ(v.idle_steps, 40);
+  const std::vector<float> with = Window(v);
+  v.frame = plain;
+  const std::vector<float> without = Window(v);
+  EXPECT_EQ(std::vector<float>(with.begin(), with.end() - 1), without);
+  EXPECT_EQ(with.back(), 1.0f);  // 40 steps: past the scale
+  v.frame = idle;
+  v.idle_steps = 8;
+  EXPECT_EQ(Window(v).back(), 8.0f / kIdleScale);
+  v.idle_steps = 0;
+  EXPECT_EQ(Window(v).back(), 0.0f);
+  // A new episode starts at zero.
+  env.Reset(2);
+  EXPECT_EQ(env.idle_steps(0), 0);
+}
+
 TEST(WindowFrame, ValuesStayInTheirRangesOnPaperLarge) {
   const ObsSpec spec{ObsFrame::kWindow, 4, 3, 4};
   ScenarioConfig cfg = PresetConfig("paper-large");

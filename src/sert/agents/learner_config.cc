@@ -29,7 +29,7 @@ LearnerChoices ParseChoices(const LearnerConfig& cfg) {
 
 world::ObsSpec LearnerConfig::Frame() const {
   return {ParseChoice<world::ObsFrame>(kObservationNames, "learner.observation", observation),
-          window_radius, coarse_block, coarse_radius};
+          window_radius, coarse_block, coarse_radius, idle_input};
 }
 
 world::StateSpec LearnerConfig::State() const {

@@ -172,6 +172,7 @@ struct LearnerConfig {
   int window_radius = 4;
   int coarse_block = 3;
   int coarse_radius = 4;
+  bool idle_input = false;
   bool shared_network = false;
   bool uav_id_input = true;
   std::string mixer_state = "grid";
@@ -242,6 +243,9 @@ struct LearnerConfig {
     v.Field("coarse_block", coarse_block, "window frame: coarse block side in cells", Range{1, 32});
     v.Field("coarse_radius", coarse_radius, "window frame: coarse window radius C, (2C+1)^2 blocks",
             Range{0, 32});
+    v.Optional("idle_input", idle_input, false,
+               "window frame: one more scalar, the steps since the UAV last entered a cell it "
+               "did not know covered, so that retracing covered cells is not the same input");
     v.Field("shared_network", shared_network,
             "one primary network for every UAV (UAV index one-hot as input)");
     v.Optional("uav_id_input", uav_id_input, true,

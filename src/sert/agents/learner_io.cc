@@ -28,6 +28,7 @@ void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file) {
     file.metadata.insert_or_assign("state_blocks", std::to_string(shape.state_blocks));
   }
   if (shape.mixer_per_uav) file.metadata.insert_or_assign("mixer_per_uav", std::string("1"));
+  if (shape.idle_input) file.metadata.insert_or_assign("idle_input", std::string("1"));
 }
 
 namespace {
@@ -66,6 +67,23 @@ bool CheckUavId(const LearnerShape& shape, const SafetensorsFile& file, const st
         shape.uav_id ? "true" : "false");
   }
   return id;
+}
+
+// The file's networks read the idle input where the learner's do (files without the key:
+// they do not).
+void CheckIdle(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path) {
+  const auto it = file.metadata.find("idle_input");
+  if (it != file.metadata.end() && it->second != "1") {
+    ThrowInput("{}: metadata 'idle_input' = '{}' is not '1'", path, it->second.substr(0, 40));
+  }
+  const bool idle = it != file.metadata.end();
+  if (idle != shape.idle_input) {
+    ThrowInput(
+        "{}: the file's networks {} the idle input, this learner's {} "
+        "(learner.idle_input = {})",
+        path, idle ? "read" : "do not read", shape.idle_input ? "do" : "do not",
+        shape.idle_input ? "true" : "false");
+  }
 }
 
 // The file's mixers read the state the learner's do, and weigh the UAVs as its do.
@@ -134,6 +152,7 @@ void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
   CheckMeta(file, path, "cols", std::to_string(shape.cols));
   CheckShared(shape, file, path);
   CheckUavId(shape, file, path);
+  CheckIdle(shape, file, path);
   CheckState(shape, file, path);
 }
 
@@ -143,6 +162,7 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
   CheckMeta(file, path, "learner_algo", shape.algo);
   const bool shared = CheckShared(shape, file, path);
   CheckUavId(shape, file, path);
+  CheckIdle(shape, file, path);
   CheckState(shape, file, path);
   const int64_t uavs = MetaInt(file, "uavs", path, 1, 1 << 20);
   const int64_t rows = MetaInt(file, "rows", path, 1, 1 << 20);

@@ -24,6 +24,7 @@ struct LearnerShape {
   bool uav_id = true;    // a shared network's input holds the UAV's index one-hot
   int state_blocks = 0;  // the mixers' state: 0 the grid's planes, G a summary of G × G blocks
   bool mixer_per_uav = false;  // the SERT mixer's weights come per UAV slot (any fleet)
+  bool idle_input = false;     // the window observation holds the idle input
 };
 
 void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file);

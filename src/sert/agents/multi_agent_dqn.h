@@ -97,7 +97,8 @@ class MultiAgentDqn final : public Learner {
             cfg_.shared_network,
             cfg_.uav_id_input,
             state.kind == world::StateKind::kSummary ? state.blocks : 0,
-            cfg_.mixer_per_uav};
+            cfg_.mixer_per_uav,
+            cfg_.Frame().Idle()};
   }
   const MixerBundle* Mixer() const;
   MixerBundle* Mixer();

@@ -223,6 +223,7 @@ LocalView FaultTolerantPolicy::ShadowView(const Env& env, int uav,
   world::SeeOthers(env, world::Observer::kUgvShadow, uav, scratch, v);
   v.endurance_left = env.endurance_left();
   v.connected = false;
+  v.idle_steps = replica_.idle_steps(uav);  // as the UGV last heard it
   return v;
 }
 

@@ -63,6 +63,9 @@ class FaultTolerantPolicy final : public world::Policy, public UgvHook {
   // The last q_int UAV `uav` received (zeros before the first).
   const QRow& q_int_last(int uav) const { return q_int_last_[static_cast<size_t>(uav)]; }
   const NetworkAssignment& assignment() const { return assign_; }
+  // UAV `uav`'s idle steps (Env::idle_steps) as the UGV knows them: the replica's count, from
+  // what it last heard (SERT-DQN+), else 0.
+  int KnownIdleSteps(int uav) const { return replica_.idle_steps(uav); }
   // Per UAV of the fleet, the networks it flew last in this episode: the fleet size of their
   // learner and its slot there (a UAV that left the mission keeps the last ones it flew).
   struct Networks {

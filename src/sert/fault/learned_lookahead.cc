@@ -62,6 +62,7 @@ void LookaheadPolicy::SetModel(const Env& env) {
   model_.cdm.assign(cdm, cdm + cells);
   const int n = env.num_uavs();
   model_.pos.assign(static_cast<size_t>(n), world::kNoPos);
+  model_.idle.assign(static_cast<size_t>(n), 0);
   for (int j = 0; j < n; ++j) {
     const auto u = static_cast<size_t>(j);
     slot_[u] = a.slot[u];
@@ -76,6 +77,8 @@ void LookaheadPolicy::SetModel(const Env& env) {
     if (!p.Valid()) continue;
     commanded_[u] = heard;
     model_.pos[u] = p;
+    // A UAV it hears reports its idle steps; of a lost one the UGV knows what its replica counts.
+    model_.idle[u] = heard ? env.idle_steps(j) : inner_.KnownIdleSteps(j);
     model_.cdm[static_cast<size_t>(p.row * cols_ + p.col)] = kCovered;
   }
   blocked_.resize(cells);
@@ -107,6 +110,7 @@ void LookaheadPolicy::PolicyStep(const State& s, int step, const std::vector<Pos
     v.self = here;
     v.endurance_left = 1.0f - static_cast<float>(step) / static_cast<float>(max_steps_);
     v.connected = true;
+    v.idle_steps = s.idle[j];
     for (size_t k = 0; k < n; ++k) {
       if (k != j && s.pos[k].Valid()) scratch_.others[v.num_others++] = s.pos[k];
     }
@@ -118,8 +122,8 @@ void LookaheadPolicy::PolicyStep(const State& s, int step, const std::vector<Pos
     v.others = scratch_.others;
     v.targets = scratch_.targets;
     v.target_from = scratch_.target_from;
-    const uint8_t legal = learner_->ActionMask(
-        v, world::LegalMoves(rows_, cols_, here, s.cdm.data(), mask_known_));
+    const uint8_t legal =
+        learner_->ActionMask(v, world::LegalMoves(rows_, cols_, here, s.cdm.data(), mask_known_));
     const int net = slot_[j];
     QRow q{};
     learner_->ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1),
@@ -130,6 +134,7 @@ void LookaheadPolicy::PolicyStep(const State& s, int step, const std::vector<Pos
 
 void LookaheadPolicy::Resolve(State& s, const std::vector<Pos>& targets, Cost& c) {
   const size_t n = s.pos.size();
+  SERT_CHECK(s.idle.size() == n);
   if (flying_.size() != n) joint_.Resize(static_cast<int>(n));
   flying_.resize(n);
   joint_.Clear();
@@ -147,12 +152,18 @@ void LookaheadPolicy::Resolve(State& s, const std::vector<Pos>& targets, Cost& c
   // The environment's rules, with the model's known obstacles as the obstacles.
   joint_.Resolve(s.cdm.data(), kObstacle, cols_, flying_, s.pos);
   for (size_t j = 0; j < n; ++j) {
-    if (!flying_[j] || joint_.blocked(static_cast<int>(j))) continue;
+    if (!flying_[j]) continue;
+    if (joint_.blocked(static_cast<int>(j))) {
+      ++s.idle[j];
+      continue;
+    }
     s.pos[j] = targets[j];
     uint8_t& cell = s.cdm[static_cast<size_t>(targets[j].row * cols_ + targets[j].col)];
     if (cell == kCovered) {
       ++c.overlaps;
+      ++s.idle[j];
     } else {
+      s.idle[j] = 0;
       cell = kCovered;
       --left_;
     }
@@ -165,6 +176,7 @@ LookaheadPolicy::Cost LookaheadPolicy::Simulate(const std::vector<Pos>& forced) 
   State& s = sim_;
   s.cdm.assign(model_.cdm.begin(), model_.cdm.end());
   s.pos.assign(model_.pos.begin(), model_.pos.end());
+  s.idle.assign(model_.idle.begin(), model_.idle.end());
   left_ = 0;
   for (uint8_t cell : s.cdm) left_ += cell == kUncovered ? 1 : 0;
   Cost c;

@@ -84,6 +84,7 @@ class LookaheadPolicy final : public world::Policy, public planners::MoveCosts {
   struct State {
     std::vector<uint8_t> cdm;
     std::vector<world::Pos> pos;
+    std::vector<int> idle;  // each UAV's idle steps (Env::idle_steps), counted on in the model
   };
   // Sets the model from `env`'s UGV map, the UAVs the UGV hears and the networks they fly.
   void SetModel(const world::Env& env);
@@ -121,7 +122,7 @@ class LookaheadPolicy final : public world::Policy, public planners::MoveCosts {
 
   // Scratch, kept so that a step allocates nothing.
   std::vector<world::Pos> none_, forced_, trial_, targets_, base_;
-  world::JointMove joint_;        // the simulated step's resolution
+  world::JointMove joint_;       // the simulated step's resolution
   std::vector<uint8_t> flying_;  // per UAV: in the model
   world::LocalScratch scratch_;
   planners::GreedyRolloutPolicy completion_;

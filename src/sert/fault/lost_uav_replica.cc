@@ -14,6 +14,7 @@ using world::Pos;
 namespace {
 constexpr auto kObstacle = static_cast<uint8_t>(Cell::kObstacle);
 constexpr auto kCovered = static_cast<uint8_t>(Cell::kCovered);
+constexpr auto kUncovered = static_cast<uint8_t>(Cell::kUncovered);
 }  // namespace
 
 void LostUavReplica::Reset(int uavs, int rows, int cols) {
@@ -25,6 +26,7 @@ void LostUavReplica::Reset(int uavs, int rows, int cols) {
     u.num_others = 0;
     u.target = u.pos = u.next = world::kNoPos;
     u.lost = false;
+    u.idle = 0;
   }
 }
 
@@ -41,10 +43,12 @@ void LostUavReplica::Heard(const world::Env& env, int uav) {
   u.target = world::kNoPos;
   u.pos = u.next = env.pos(uav);
   u.lost = false;
+  u.idle = env.idle_steps(uav);
 }
 
-void LostUavReplica::Cover(Uav& u, Pos p) {
+void LostUavReplica::Cover(Uav& u, Pos p, bool moved) {
   uint8_t& cell = u.cdm[static_cast<size_t>(p.row * cols_ + p.col)];
+  u.idle = moved && cell == kUncovered ? 0 : u.idle + 1;
   if (cell != kObstacle) cell = kCovered;
 }
 
@@ -56,11 +60,14 @@ bool LostUavReplica::Advance(const world::Env& env, int uav) {
     // The last heard move, unless into an obstacle the UGV knows (the UAV hovered).
     const Pos t = u.target;
     const bool moved = t.Valid() && env.ugv_broadcast_cdm()[t.row * cols_ + t.col] != kObstacle;
+    const Pos from = u.pos;
     u.pos = moved ? t : env.UgvBelievedPos(uav);
+    if (u.pos.Valid()) Cover(u, u.pos, moved && u.pos != from);
   } else {
+    const Pos from = u.pos;
     u.pos = u.next;
+    if (u.pos.Valid()) Cover(u, u.pos, u.pos != from);
   }
-  if (u.pos.Valid()) Cover(u, u.pos);
   u.next = u.pos;
   return first;
 }
@@ -76,6 +83,7 @@ world::LocalView LostUavReplica::View(const world::Env& env, int uav) {
   v.num_others = u.num_others;
   v.endurance_left = env.endurance_left();
   v.connected = false;
+  v.idle_steps = u.idle;
   return v;
 }
 

@@ -9,6 +9,8 @@
 //     Each lost step the shadow decides i's move on the replica's view (View), the replica
 //     steps there (Decide), and covers each cell it enters. So the shadow's view equals i's
 //     own until i meets what the UGV cannot know: an obstacle nobody reported, a collision.
+//     Its idle steps (Env::idle_steps) start from those i had when last heard and count on
+//     as i's would: a step into a cell the replica's map shows covered, or a hover, adds one.
 // The positions the UGV predicts are those of the replica: where i is after the current
 // step (next()), so that the exchange broadcasts where i will be when the others decide.
 // Parameters: none. Holds per UAV one map of rows × cols cells; a step allocates nothing.
@@ -47,6 +49,7 @@ class LostUavReplica {
   world::Pos pos(int uav) const { return at(uav).pos; }
   world::Pos next(int uav) const { return at(uav).next; }
   bool lost(int uav) const { return at(uav).lost; }
+  int idle_steps(int uav) const { return at(uav).idle; }
 
  private:
   struct Uav {
@@ -57,10 +60,12 @@ class LostUavReplica {
     world::Pos pos = world::kNoPos;     // where the replica is this step
     world::Pos next = world::kNoPos;    // where Decide sent it
     bool lost = false;
+    int idle = 0;  // the UAV's idle steps as the replica counts them
   };
   Uav& at(int uav) { return uavs_[static_cast<size_t>(uav)]; }
   const Uav& at(int uav) const { return uavs_[static_cast<size_t>(uav)]; }
-  void Cover(Uav& u, world::Pos p);
+  // Covers `p` and counts the step into it in the idle steps (`moved`: the UAV entered it).
+  void Cover(Uav& u, world::Pos p, bool moved);
 
   int rows_ = 0, cols_ = 0;
   std::vector<Uav> uavs_;

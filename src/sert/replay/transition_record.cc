@@ -1,14 +1,15 @@
 // Writing one snapshot record (see transition_record.h).
 #include "sert/replay/transition_record.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "sert/world/others_view.h"
 
 namespace sert::replay::record {
 
-void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps, bool sized,
-              uint8_t* rec) {
+void Snapshot(const Env& env, int uav, ObsKind kind, int cells, Fields fields, uint8_t* rec) {
+  const bool move_steps = fields.move_steps, sized = fields.sized;
   const int n = env.num_uavs();
   std::memcpy(rec, kind == ObsKind::kLocal ? env.cdm(uav) : env.self_cdm(uav),
               static_cast<size_t>(env.rows() * env.cols()));
@@ -34,6 +35,10 @@ void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps,
   if (sized) {
     rec[SizeOffset(cells, n, move_steps)] = static_cast<uint8_t>(env.rows());
     rec[SizeOffset(cells, n, move_steps) + 1] = static_cast<uint8_t>(env.cols());
+  }
+  if (fields.idle) {
+    rec[IdleOffset(cells, n, move_steps, sized)] =
+        static_cast<uint8_t>(std::min(env.idle_steps(uav), 255));
   }
 }
 

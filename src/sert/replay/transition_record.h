@@ -14,6 +14,8 @@
 //   [2]         move steps (stores made with move_steps only): one nibble per move, 15 = unknown
 //   [2]         rows and cols of the snapshot's grid (stores made with sized only: grids up to
 //               the store's, the CDM in the first rows * cols bytes)
+//   [1]         the UAV's idle steps, at most 255 (stores of a frame with the idle input
+//               only; the input reads every count from kIdleScale on as the same)
 // The snapshot stores what world/others_view.h says the UAV sees of the others, as
 // world::MakeLocalView does, so that the views rebuilt from the bytes (transition_views.cc)
 // equal the live ones exactly. Internal to replay/.
@@ -44,6 +46,10 @@ inline int StepsOffset(int cells, int uavs) { return cells + 4 * uavs + 8; }
 inline int SizeOffset(int cells, int uavs, bool move_steps) {
   return cells + 4 * uavs + 8 + (move_steps ? 2 : 0);
 }
+inline int IdleOffset(int cells, int uavs, bool move_steps, bool sized) {
+  return SizeOffset(cells, uavs, move_steps) + (sized ? 2 : 0);
+}
+static_assert(world::kIdleScale <= 255.0f, "the idle byte holds every count below the scale");
 
 inline void PutPos(uint8_t* at, Pos p) {
   at[0] = p.Valid() ? static_cast<uint8_t>(p.row) : kNoByte;
@@ -64,11 +70,17 @@ inline uint16_t GetU16(const uint8_t* at) {
   return static_cast<uint16_t>(at[0] | (static_cast<unsigned>(at[1]) << 8));
 }
 
+// The optional fields a store's records hold.
+struct Fields {
+  bool move_steps = false;
+  bool sized = false;
+  bool idle = false;
+};
+
 // Snapshot of UAV `uav` of `env` into `rec` (action, reward and episode flags left empty;
 // move steps, when the store keeps them, unknown). `cells` is the store's grid; with `sized`
 // the env's grid may be smaller and its size is written too.
-void Snapshot(const Env& env, int uav, ObsKind kind, int cells, bool move_steps, bool sized,
-              uint8_t* rec);
+void Snapshot(const Env& env, int uav, ObsKind kind, int cells, Fields fields, uint8_t* rec);
 
 }  // namespace record
 

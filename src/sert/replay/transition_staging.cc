@@ -43,7 +43,7 @@ void TransitionStore::Stage(const Env& env, int uav) {
         max_steps_, max_steps);
   }
   max_steps_ = max_steps;
-  Snapshot(env, uav, kind_, cells_, move_steps_, sized_,
+  Snapshot(env, uav, kind_, cells_, {move_steps_, sized_, idle_},
            &staging_[static_cast<size_t>(uav * record_bytes_)]);
   staged_[static_cast<size_t>(uav)] = 1;
 }
@@ -61,7 +61,7 @@ void TransitionStore::Commit(const Env& env) {
     } else {
       // A failed UAV: any valid snapshot will do, it is never sampled nor merged.
       SERT_CHECK(!s.acted);
-      Snapshot(env, i, kind_, cells_, move_steps_, sized_, rec);
+      Snapshot(env, i, kind_, cells_, {move_steps_, sized_, idle_}, rec);
       PutU16(rec + slot.step, static_cast<uint16_t>(group_step));
       rec[slot.flags] &= static_cast<uint8_t>(~kAlive);
     }
@@ -114,7 +114,7 @@ void TransitionStore::WriteFinalGroup(const Env& env) {
   const Slot slot = Slot::Of(cells_, uavs_);
   for (int i = 0; i < uavs_; ++i) {
     uint8_t* rec = &staging_[static_cast<size_t>(i * record_bytes_)];
-    Snapshot(env, i, kind_, cells_, move_steps_, sized_, rec);
+    Snapshot(env, i, kind_, cells_, {move_steps_, sized_, idle_}, rec);
     rec[slot.flags] |= kFinal;
   }
   WriteGroup(staging_.data());

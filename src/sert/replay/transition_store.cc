@@ -29,7 +29,8 @@ TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity,
       kind_(kind),
       move_steps_(move_steps),
       sized_(sized),
-      frame_(frame) {
+      frame_(frame),
+      idle_(frame.Idle()) {
   if (rows < 1 || cols < 1 || rows > kMaxSide || cols > kMaxSide) {
     ThrowInput(
         "replay: a {}x{} grid does not fit the compact replay store (1 to {} cells per "
@@ -48,7 +49,7 @@ TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity,
     ThrowInput("replay.capacity = {} exceeds {} UAV-transitions", capacity,
                std::numeric_limits<uint32_t>::max());
   }
-  record_bytes_ = static_cast<int>(BytesPerTransition(rows, cols, uavs, move_steps, sized));
+  record_bytes_ = static_cast<int>(BytesPerTransition(rows, cols, uavs, move_steps, sized, idle_));
   // Default-initialised on purpose: pages are touched only when first written.
   data_.reset(new uint8_t[static_cast<size_t>(capacity_groups_ * uavs_ * record_bytes_)]);
   staging_.assign(static_cast<size_t>(uavs_ * record_bytes_), 0);
@@ -56,9 +57,9 @@ TransitionStore::TransitionStore(int rows, int cols, int uavs, int64_t capacity,
 }
 
 int64_t TransitionStore::BytesPerTransition(int rows, int cols, int uavs, bool move_steps,
-                                            bool sized) {
+                                            bool sized, bool idle) {
   return static_cast<int64_t>(rows) * cols + 4 * static_cast<int64_t>(uavs) + 8 +
-         (move_steps ? 2 : 0) + (sized ? 2 : 0);
+         (move_steps ? 2 : 0) + (sized ? 2 : 0) + (idle ? 1 : 0);
 }
 
 int TransitionStore::Rows(int64_t group, int uav) const {

@@ -22,8 +22,11 @@
 // to its own, each with its size, in 2 more bytes; views, masks and encodings read each
 // snapshot on its own grid.
 //
-// Memory: cells + 4 * uavs + 8 bytes per UAV-transition (10 with move steps, 2 more sized),
-// plus one final group per episode.
+// The idle input (world::ObsSpec::idle_input): a store of a frame with it keeps each
+// snapshot's idle steps in 1 more byte.
+//
+// Memory: cells + 4 * uavs + 8 bytes per UAV-transition (10 with move steps, 2 more sized, 1
+// more with the idle input), plus one final group per episode.
 // Grids are limited to 255 x 255 cells here (positions are stored as bytes).
 #pragma once
 
@@ -186,7 +189,7 @@ class TransitionStore {
 
   // Bytes of storage per UAV-transition (excluding the final groups).
   static int64_t BytesPerTransition(int rows, int cols, int uavs, bool move_steps = false,
-                                    bool sized = false);
+                                    bool sized = false, bool idle = false);
 
   // Serialisation for checkpoints (exact state, so a resumed run is identical).
   void Save(std::vector<uint8_t>& out) const;
@@ -211,6 +214,7 @@ class TransitionStore {
   bool move_steps_ = false;
   bool sized_ = false;
   world::ObsSpec frame_;
+  bool idle_ = false;  // frame_.Idle(): the records hold the idle steps
   int record_bytes_;
   int64_t capacity_groups_;
   int64_t pinned_ = 0;               // groups of the demonstration prefix

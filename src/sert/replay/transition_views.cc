@@ -43,6 +43,7 @@ world::LocalView TransitionStore::View(int64_t group, int uav, Pos* others, Pos*
   v.endurance_left =
       1.0f - static_cast<float>(GetU16(rec + slot.step)) / static_cast<float>(max_steps_);
   v.connected = (rec[slot.flags] & kConnected) != 0;
+  if (idle_) v.idle_steps = rec[record::IdleOffset(cells_, uavs_, move_steps_, sized_)];
   v.frame = frame_;
   return v;
 }

@@ -72,7 +72,7 @@ MemoryEstimate EstimateMemory(const RunConfig& cfg, const world::World& world, b
     const int cols = sides.empty() ? world.cols() : rows;
     e.replay_bytes = static_cast<double>(cfg.replay.capacity) *
                      static_cast<double>(replay::TransitionStore::BytesPerTransition(
-                         rows, cols, world.num_uavs(), false, !sides.empty()));
+                         rows, cols, world.num_uavs(), false, !sides.empty(), lc.Frame().Idle()));
   }
   return e;
 }

@@ -86,6 +86,12 @@ void RunConfig::Validate(const std::string& source) const {
     }
     if (train.midmission_rate > 0) refuse("train.midmission_rate must be 0");
   }
+  if (l.idle_input && l.Frame().frame != world::ObsFrame::kWindow) {
+    fail(fmt::format(
+        "learner.idle_input = true is a scalar of the window observation: learner.observation "
+        "must be \"window\" (it is \"{}\")",
+        l.observation));
+  }
   if (!l.uav_id_input && !l.shared_network) {
     fail(
         "learner.uav_id_input = false applies to one network shared by the UAVs: "

@@ -16,6 +16,7 @@ Env::Env(std::shared_ptr<const World> world) : world_(std::move(world)), n_(worl
   fleet_.alive.assign(n, 0);
   fleet_.retired.assign(n, 0);
   fleet_.last.assign(n, UavStep{});
+  fleet_.idle.assign(n, 0);
   coverage_.Resize(world_->rows(), world_->cols());
   moves_.Resize(n_);
   links_.Resize(n_);
@@ -41,6 +42,7 @@ void Env::Reset(uint64_t seed) {
   maps_.Reset();
   moves_.Clear();
   std::fill(fleet_.retired.begin(), fleet_.retired.end(), 0);
+  std::fill(fleet_.idle.begin(), fleet_.idle.end(), 0);
   prediction_.Reset();
 
   metrics_ = EpisodeMetrics{};
@@ -168,6 +170,7 @@ float Env::Step() {
     s.acted = true;
     if (moves_.blocked(i)) {
       s.blocked = true;
+      ++fleet_.idle[u];
       if (moves_.off_grid(i)) {
         ++metrics_.collisions_obstacle;  // the grid's edge, a wall with nothing to sense
       } else if (truth().Blocked(moves_.target(i))) {
@@ -180,6 +183,10 @@ float Env::Step() {
     } else {
       fleet_.pos[u] = moves_.target(i);
       metrics_.path_length_m[u] += cell_m;
+      // Its CDM before this step's sensing: did the UAV enter a cell it knew covered?
+      const bool known_covered =
+          (cdm(i)[truth().Index(fleet_.pos[u])] & static_cast<uint8_t>(Cell::kCovered)) != 0;
+      fleet_.idle[u] = known_covered ? fleet_.idle[u] + 1 : 0;
       if (coverage_.Cover(truth().Index(fleet_.pos[u]))) {
         s.new_cell = true;
         ++metrics_.new_cells_per_uav[u];

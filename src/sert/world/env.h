@@ -129,6 +129,10 @@ class Env {
   bool NeedsCover(int index) const { return coverage_.needs_cover(index); }
 
   const UavStep& last_step(int uav) const { return fleet_.last[static_cast<size_t>(uav)]; }
+  // Steps since UAV i last entered a cell its CDM did not show covered (0 at the start; a
+  // blocked move counts as a step without one): what the UAV knows of its own progress, the
+  // window observation's idle input (observation.h).
+  int idle_steps(int uav) const { return fleet_.idle[static_cast<size_t>(uav)]; }
   const EpisodeMetrics& metrics() const { return metrics_; }
   // The coverage lower bound of this episode's layout, which the layers above compute
   // (planners::CoverageLowerBound): the rollouts record it once the episode has ended
@@ -195,12 +199,13 @@ class Env {
 
  private:
   // The fleet's physical state: where each UAV is, whether it is in the mission, whether it
-  // left by returning to the UGV, and what happened to it in the last step.
+  // left by returning to the UGV, what happened to it in the last step and its idle steps.
   struct FleetState {
     std::vector<Pos> pos;
     std::vector<uint8_t> alive;
     std::vector<uint8_t> retired;
     std::vector<UavStep> last;
+    std::vector<int> idle;
   };
 
   void CheckCanChoose(int uav) const;  // InputError unless UAV `uav` may choose now

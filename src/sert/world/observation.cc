@@ -36,6 +36,7 @@ LocalView MakeLocalView(const Env& env, int uav, ObsKind kind, LocalScratch& scr
   v.self = env.pos(uav);
   v.endurance_left = env.endurance_left();
   v.connected = env.connected(uav);
+  v.idle_steps = env.idle_steps(uav);
   // MADQN (kLocalOnly) reads what the UAV gathered itself; the others see the merged CDM.
   v.cdm = kind == ObsKind::kLocal ? env.cdm(uav) : env.self_cdm(uav);
   if (kind == ObsKind::kLocal) {

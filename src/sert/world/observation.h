@@ -33,7 +33,10 @@
 //     nearer the nearest cell left to cover, 0 as near, −1 farther, off the grid or into a
 //     known obstacle; and the same per move for the nearest cell of the UAV's own share
 //     (plane 6 ≥ 0; any cell left when it has none).
-//   Size 7 (2R + 1)² + 3 (2C + 1)² + 10 (820 for R = C = 4).
+//   Size 7 (2R + 1)² + 3 (2C + 1)² + 10 (820 for R = C = 4). With the idle input one scalar
+//   more: min(1, s / kIdleScale), s the steps since the UAV last entered a cell its CDM did
+//   not show covered (Env::idle_steps), so a UAV that retraces covered cells does not see
+//   the same input twice (our addition).
 //   The distances are searched over the whole grid up to kWindowWholeSide cells a side. On
 //   larger grids the searches run on the kWindowCropSide-cell crop around the UAV, which holds
 //   both windows, and only the other UAVs inside it count for the share; the cells left
@@ -64,13 +67,16 @@ enum class ObsFrame : uint8_t { kAbsolute, kEgocentric, kWindow };
 // a bare ObsFrame, so `ObsFrame::kEgocentric` reads as a spec.
 struct ObsSpec {
   ObsFrame frame = ObsFrame::kAbsolute;
-  int window_radius = 4;  // R: fine window (2R + 1)²
-  int coarse_block = 3;   // B: side of a coarse block in cells
-  int coarse_radius = 4;  // C: coarse window (2C + 1)² blocks
+  int window_radius = 4;    // R: fine window (2R + 1)²
+  int coarse_block = 3;     // B: side of a coarse block in cells
+  int coarse_radius = 4;    // C: coarse window (2C + 1)² blocks
+  bool idle_input = false;  // window frame: the idle steps as one more scalar
   constexpr ObsSpec() = default;
   constexpr ObsSpec(ObsFrame f) : frame(f) {}  // NOLINT(google-explicit-constructor)
-  constexpr ObsSpec(ObsFrame f, int r, int b, int c)
-      : frame(f), window_radius(r), coarse_block(b), coarse_radius(c) {}
+  constexpr ObsSpec(ObsFrame f, int r, int b, int c, bool idle = false)
+      : frame(f), window_radius(r), coarse_block(b), coarse_radius(c), idle_input(idle) {}
+  // Whether the observation holds the idle input (the window frame with idle_input).
+  constexpr bool Idle() const { return frame == ObsFrame::kWindow && idle_input; }
   bool operator==(const ObsSpec&) const = default;
 };
 
@@ -80,6 +86,7 @@ inline constexpr int kWindowPlanes = 7;
 inline constexpr int kCoarsePlanes = 3;
 inline constexpr int kWindowScalars = 10;
 inline constexpr float kFrontierScale = 32.0f;  // frontier distance in cells that reads as 0
+inline constexpr float kIdleScale = 32.0f;      // idle steps that read as 1
 // Grids up to kWindowWholeSide cells a side are searched whole; on larger ones the window
 // frame's searches run on a crop of kWindowCropSide cells a side (or what the frame's windows
 // need) centred on the UAV, with the cells left beyond it estimated by a guide of
@@ -95,7 +102,8 @@ inline int LocalObsSize(int rows, int cols, ObsSpec spec = {}) {
   if (spec.frame == ObsFrame::kWindow) {
     const int fine = 2 * spec.window_radius + 1;
     const int coarse = 2 * spec.coarse_radius + 1;
-    return kWindowPlanes * fine * fine + kCoarsePlanes * coarse * coarse + kWindowScalars;
+    return kWindowPlanes * fine * fine + kCoarsePlanes * coarse * coarse + kWindowScalars +
+           (spec.idle_input ? 1 : 0);
   }
   return kLocalPlanes * LocalPlaneCells(rows, cols, spec.frame) + kLocalScalars;
 }
@@ -131,6 +139,7 @@ struct LocalView {
   const Pos* target_from = nullptr;  // where the UAV of each target is (null: not known)
   float endurance_left = 1;
   bool connected = true;
+  int idle_steps = 0;  // Env::idle_steps of the UAV (read by the window frame's idle input)
   ObsSpec frame;
   // Env::map_id of the CDM at `map_id_cdm`: an encoder may reuse what it derived from another
   // view with the same id, where cdm == map_id_cdm (a view whose cdm is replaced keeps none).

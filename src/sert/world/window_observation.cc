@@ -25,7 +25,6 @@ using window::kCovered;
 using window::kObstacle;
 using window::WindowSearch;
 
-
 // Per-thread scratch of the window frame (grown once, then reused: no allocation per call).
 struct WindowScratch {
   std::vector<int> dist;          // to the nearest cell left to cover
@@ -231,6 +230,9 @@ void window::EncodeOn(const LocalView& v, std::span<const BitRowsBfs::Seed> seed
   };
   progress(dist, sc + 2);
   progress(mine, sc + 6);
+  if (v.frame.idle_input) {
+    sc[kWindowScalars] = std::min(1.0f, static_cast<float>(v.idle_steps) / kIdleScale);
+  }
 }
 
 void EncodeWindowWholeGrid(const LocalView& v, float* out) { window::EncodeOn(v, {}, out); }
