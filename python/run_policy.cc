@@ -62,7 +62,9 @@ RunPolicy::RunPolicy(const std::string& run_dir, int fleet) {
     nets_.push_back(std::move(net));
     input_size_ = in;
   }
-  obs_size_ = input_size_ - (shared_ ? agents::kSharedNetworkSlots : 0);
+  // A shared network takes the UAV one-hot after the observation unless trained without it.
+  uav_id_ = shared_ && cfg_.learner.uav_id_input;
+  obs_size_ = input_size_ - (uav_id_ ? agents::kSharedNetworkSlots : 0);
   x_.resize(input_size_, 1);
 }
 
@@ -71,7 +73,7 @@ std::array<float, 4> RunPolicy::QValues(const float* obs, int uav) {
     ThrowInput("uav {}: the run's fleet has UAVs 0..{}", uav, num_uavs() - 1);
   }
   std::copy(obs, obs + obs_size_, x_.data());
-  if (shared_) {
+  if (uav_id_) {
     std::fill(x_.data() + obs_size_, x_.data() + input_size_, 0.0f);
     x_(obs_size_ + uav, 0) = 1.0f;
   }

@@ -2,10 +2,10 @@
 // RUN_DIR/config.toml and model.safetensors (checksums and finiteness checked as `sert eval`
 // checks them, train/checkpoint_check.h), rebuilds each primary Q-network (agents/
 // primary_networks.h: a shared network's input is the observation followed by the UAV's
-// one-hot over agents::kSharedNetworkSlots slots) with the nn/ layers the learner runs, and evaluates them on
-// observation vectors. So Act on the observation `sert eval` encodes, with its action mask,
-// returns its move bit for bit (fault/fault_tolerant_policy.h, stale execution: argmax over
-// the mask, the first best on ties).
+// one-hot over agents::kSharedNetworkSlots slots) with the nn/ layers the learner runs, and
+// evaluates them on observation vectors. So Act on the observation `sert eval` encodes, with its
+// action mask, returns its move bit for bit (fault/fault_tolerant_policy.h, stale execution: argmax
+// over the mask, the first best on ties).
 #pragma once
 
 #include <array>
@@ -51,6 +51,7 @@ class RunPolicy {
   SafetensorsFile model_;
   ObsOptions obs_;
   bool shared_ = false;
+  bool uav_id_ = false;  // the shared network's input holds the UAV one-hot
   int obs_size_ = 0;
   int input_size_ = 0;
   std::vector<Net> nets_;

@@ -145,15 +145,19 @@ class RunsTest(TempDirCase):
 
     def test_a_run_with_the_idle_input_flies_eval_action_for_action(self):
         # learner.idle_input: the observation has one scalar more, the environment a run
-        # makes from env_kwargs holds it, and the policy flies eval's moves.
+        # makes from env_kwargs holds it, and the policy flies eval's moves. The shared
+        # network takes no UAV index (learner.uav_id_input = false, as models/general-fleet):
+        # its input is the observation alone (once read as 8 inputs short).
         run_dir = os.path.join(self.tmp, "idle")
         code, _, err = run_cli("train", "--preset", "paper-small", "--learner-preset", "dqn-window",
                                "--episodes", "3", "--seed", "2", "--threads", "1",
-                               "--set", "learner.idle_input=true", "--out", run_dir)
+                               "--set", "learner.idle_input=true",
+                               "--set", "learner.uav_id_input=false", "--out", run_dir)
         self.assertEqual(code, 0, err)
         run, env = self.compare_with_eval(run_dir, seed=3, episodes=3)
         self.assertTrue(run.env_kwargs["idle_input"])
         self.assertEqual(run.policy.obs_size, 821)
+        self.assertEqual(run.networks["shared.shared.0.weight"].shape[1], 821)
         obs, _ = env.reset(seed=3)
         self.assertEqual(obs["uav_0"].shape, (821,))
         self.assertEqual(obs["uav_0"][-1], 0.0)  # no step taken yet
