@@ -57,7 +57,8 @@ RunPolicy::RunPolicy(const std::string& run_dir, int fleet) {
     sizes.push_back(world::kNumMoves);
     Net net;
     net.store = std::make_unique<nn::ParamStore>();
-    net.mlp = std::make_unique<nn::Mlp>(*net.store, name, sizes, 1, 0);
+    net.mlp = std::make_unique<nn::Mlp>(*net.store, name, sizes, 1, 0,
+                                        agents::MovePriorOptions(cfg_.learner));
     nn::CopyParams(model_, name + ".", path, *net.store);
     nets_.push_back(std::move(net));
     input_size_ = in;

@@ -147,12 +147,14 @@ class RunsTest(TempDirCase):
         # learner.idle_input: the observation has one scalar more, the environment a run
         # makes from env_kwargs holds it, and the policy flies eval's moves. The shared
         # network takes no UAV index (learner.uav_id_input = false, as models/general-fleet):
-        # its input is the observation alone (once read as 8 inputs short).
+        # its input is the observation alone (once read as 8 inputs short). Its Q-values add
+        # the move prior (learner.move_prior) as the C++ networks' do.
         run_dir = os.path.join(self.tmp, "idle")
         code, _, err = run_cli("train", "--preset", "paper-small", "--learner-preset", "dqn-window",
                                "--episodes", "3", "--seed", "2", "--threads", "1",
                                "--set", "learner.idle_input=true",
-                               "--set", "learner.uav_id_input=false", "--out", run_dir)
+                               "--set", "learner.uav_id_input=false",
+                               "--set", "learner.move_prior=0.5", "--out", run_dir)
         self.assertEqual(code, 0, err)
         run, env = self.compare_with_eval(run_dir, seed=3, episodes=3)
         self.assertTrue(run.env_kwargs["idle_input"])

@@ -301,6 +301,47 @@ TEST(SizeFreeModel, TheIdleInputIsPartOfTheModel) {
   EXPECT_EQ(q(32), q(100));  // saturated
 }
 
+// learner.move_prior: each Q-value is the network's plus β times the window's scalar for that
+// move toward the nearest cell left, in acting as in the saved model's metadata.
+TEST(SizeFreeModel, TheMovePriorAddsTheMoveScalarsToTheQValues) {
+  const auto world = testing::MakeTestWorld(6, 6, 2);
+  LearnerConfig prior = WindowConfig(true);
+  prior.move_prior = 0.75;
+  const auto plain = MakeLearner(WindowConfig(true), TinyReplay(), *world, 3, 1);
+  const auto with = MakeLearner(prior, TinyReplay(), *world, 3, 1);  // the same weights
+  std::vector<uint8_t> cdm(36, 0);
+  cdm[1 * 6 + 1] = cdm[1 * 6 + 2] = static_cast<uint8_t>(world::Cell::kCovered);
+  world::LocalView v;
+  v.rows = v.cols = 6;
+  v.cdm = cdm.data();
+  v.self = {1, 2};
+  v.frame = prior.Frame();
+  std::vector<float> obs(static_cast<size_t>(world::LocalObsSize(6, 6, v.frame)));
+  world::EncodeLocal(v, obs.data());
+  const int at = world::WindowMoveScalarOffset(v.frame);
+  auto q = [&](Learner& l) {
+    std::array<float, 4> out{};
+    const int net = 0;
+    l.ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1), nullptr,
+                 std::span<std::array<float, 4>>(&out, 1), {});
+    return out;
+  };
+  const auto a = q(*plain), b = q(*with);
+  for (int m = 0; m < 4; ++m) {
+    EXPECT_NEAR(b[m] - a[m], 0.75f * obs[static_cast<size_t>(at + m)], 1e-5f) << m;
+  }
+  EXPECT_EQ(obs[static_cast<size_t>(at)], 1.0f);  // up, towards the uncovered row 0
+  TempDir dir;
+  const std::string file = dir.Sub("prior.safetensors");
+  with->SaveModel(file, {});
+  const Refusal cases[] = {
+      {WindowConfig(true), file,
+       "the file's networks were trained with learner.move_prior = 0.75, this learner's is 0"},
+  };
+  ExpectRefused(cases, *world);
+  MakeLearner(prior, TinyReplay(), *world, 1, 1)->LoadModel(file);
+}
+
 LearnerConfig PerUavConfig() {
   LearnerConfig cfg = SummaryConfig();
   cfg.uav_id_input = false;

@@ -85,6 +85,27 @@ TEST(Mlp, GradientsMatchFiniteDifferencesOnSparsePath) {
   CheckMlpGradients({.sparse_input = SparseInput::kOn}, true, 3);
 }
 
+// The output prior adds prior_weight times the input rows it names to the outputs; the
+// parameter gradients are those without it, and both gradients match finite differences.
+TEST(Mlp, TheOutputPriorAddsItsInputRowsAndKeepsTheGradients) {
+  CheckMlpGradients({.prior_offset = 2, .prior_weight = 0.7f}, false, 1);
+  ParamStore a, b;
+  Mlp plain(a, "q", {6, 8, 3}, 4, 5);
+  Mlp prior(b, "q", {6, 8, 3}, 4, 5, {.prior_offset = 1, .prior_weight = 0.5f});
+  Rng rng(6);
+  const Matrix x = RandomMatrix(6, 4, rng);
+  const Matrix want = Matrix(plain.Forward(x)) + 0.5f * x.middleRows(1, 3);
+  EXPECT_TRUE(Matrix(prior.Forward(x)).isApprox(want, 1e-6f));
+  const Matrix c = RandomMatrix(3, 4, rng);
+  a.ZeroGrad();
+  b.ZeroGrad();
+  plain.Forward(x);
+  plain.Backward(c);
+  prior.Forward(x);
+  prior.Backward(c);
+  EXPECT_EQ(a.Grads(), b.Grads());
+}
+
 TEST(Mlp, SparseAndDenseFirstLayerAgree) {
   ParamStore ds, ss;
   Mlp dense(ds, "q", {1125, 128, 64, 4}, 64, 9, {.sparse_input = SparseInput::kOff});

@@ -128,6 +128,10 @@ TEST(RunConfigValidate, RefusesCombinationsThatCannotWorkNamingTheKeys) {
   EXPECT_TRUE(has(ReadError("idle_input = true"),
                   "learner.idle_input = true is a scalar of the window observation: "
                   "learner.observation must be \"window\" (it is \"absolute\")"));
+  EXPECT_EQ(ReadError("observation = \"window\"\nmove_prior = 0.5"), "");
+  EXPECT_TRUE(has(ReadError("move_prior = 0.5"),
+                  "learner.move_prior = 0.5 adds the window observation's move scalars"));
+  EXPECT_NE(ReadError("observation = \"window\"\nmove_prior = -1"), "");
   // The summary state is a mixer's input: MADQN and VDN have no mixer reading it.
   EXPECT_EQ(ReadError("mixer_state = \"summary\"\nstate_blocks = 6"), "");
   EXPECT_EQ(ReadError("algo = \"qmix\"\nmixer_state = \"summary\""), "");

@@ -173,6 +173,7 @@ struct LearnerConfig {
   int coarse_block = 3;
   int coarse_radius = 4;
   bool idle_input = false;
+  double move_prior = 0;
   bool shared_network = false;
   bool uav_id_input = true;
   std::string mixer_state = "grid";
@@ -246,6 +247,10 @@ struct LearnerConfig {
     v.Optional("idle_input", idle_input, false,
                "window frame: one more scalar, the steps since the UAV last entered a cell it "
                "did not know covered, so that retracing covered cells is not the same input");
+    v.Optional("move_prior", move_prior, 0.0,
+               "window frame: each move's Q-value is the network's plus this times the "
+               "observation's scalar for that move toward the nearest cell left (0: none)",
+               Range{0, 100});
     v.Field("shared_network", shared_network,
             "one primary network for every UAV (UAV index one-hot as input)");
     v.Optional("uav_id_input", uav_id_input, true,

@@ -29,6 +29,9 @@ void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file) {
   }
   if (shape.mixer_per_uav) file.metadata.insert_or_assign("mixer_per_uav", std::string("1"));
   if (shape.idle_input) file.metadata.insert_or_assign("idle_input", std::string("1"));
+  if (shape.move_prior != 0) {
+    file.metadata.insert_or_assign("move_prior", fmt::format("{}", shape.move_prior));
+  }
 }
 
 namespace {
@@ -83,6 +86,20 @@ void CheckIdle(const LearnerShape& shape, const SafetensorsFile& file, const std
         "(learner.idle_input = {})",
         path, idle ? "read" : "do not read", shape.idle_input ? "do" : "do not",
         shape.idle_input ? "true" : "false");
+  }
+}
+
+// The file's networks were trained with the learner's move prior (files without the key: none).
+void CheckMovePrior(const LearnerShape& shape, const SafetensorsFile& file,
+                    const std::string& path) {
+  const auto it = file.metadata.find("move_prior");
+  const std::string got = it == file.metadata.end() ? "0" : it->second;
+  const std::string want = fmt::format("{}", shape.move_prior);
+  if (got != want) {
+    ThrowInput(
+        "{}: the file's networks were trained with learner.move_prior = {}, this "
+        "learner's is {}",
+        path, got.substr(0, 40), want);
   }
 }
 
@@ -153,6 +170,7 @@ void CheckShapeMetadata(const LearnerShape& shape, const SafetensorsFile& file,
   CheckShared(shape, file, path);
   CheckUavId(shape, file, path);
   CheckIdle(shape, file, path);
+  CheckMovePrior(shape, file, path);
   CheckState(shape, file, path);
 }
 
@@ -163,6 +181,7 @@ bool CheckModelFits(const LearnerShape& shape, const SafetensorsFile& file, cons
   const bool shared = CheckShared(shape, file, path);
   CheckUavId(shape, file, path);
   CheckIdle(shape, file, path);
+  CheckMovePrior(shape, file, path);
   CheckState(shape, file, path);
   const int64_t uavs = MetaInt(file, "uavs", path, 1, 1 << 20);
   const int64_t rows = MetaInt(file, "rows", path, 1, 1 << 20);

@@ -25,6 +25,7 @@ struct LearnerShape {
   int state_blocks = 0;  // the mixers' state: 0 the grid's planes, G a summary of G × G blocks
   bool mixer_per_uav = false;  // the SERT mixer's weights come per UAV slot (any fleet)
   bool idle_input = false;     // the window observation holds the idle input
+  double move_prior = 0;       // learner.move_prior of the networks' outputs
 };
 
 void AddShapeMetadata(const LearnerShape& shape, SafetensorsFile& file);

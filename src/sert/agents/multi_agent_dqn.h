@@ -98,7 +98,8 @@ class MultiAgentDqn final : public Learner {
             cfg_.uav_id_input,
             state.kind == world::StateKind::kSummary ? state.blocks : 0,
             cfg_.mixer_per_uav,
-            cfg_.Frame().Idle()};
+            cfg_.Frame().Idle(),
+            cfg_.move_prior};
   }
   const MixerBundle* Mixer() const;
   MixerBundle* Mixer();

@@ -11,6 +11,16 @@
 
 namespace sert::agents {
 
+nn::MlpOptions MovePriorOptions(const LearnerConfig& cfg) {
+  nn::MlpOptions o;
+  if (cfg.move_prior == 0) return o;
+  const world::ObsSpec spec = cfg.Frame();
+  SERT_CHECK(spec.frame == world::ObsFrame::kWindow);  // run_config refuses the others
+  o.prior_offset = world::WindowMoveScalarOffset(spec);
+  o.prior_weight = static_cast<float>(cfg.move_prior);
+  return o;
+}
+
 PrimaryNetworks::PrimaryNetworks(const LearnerConfig& cfg, int uavs, int obs_size, int online_max,
                                  int target_max, uint64_t seed, float lr)
     : shared_(cfg.shared_network),
@@ -32,11 +42,12 @@ PrimaryNetworks::PrimaryNetworks(const LearnerConfig& cfg, int uavs, int obs_siz
   sizes.insert(sizes.end(), cfg.hidden.begin(), cfg.hidden.end());
   sizes.push_back(kActions);
   const int count = shared_ ? 1 : uavs;
+  const nn::MlpOptions options = MovePriorOptions(cfg);
   for (int k = 0; k < count; ++k) {
     const std::string name = shared_ ? std::string("shared") : fmt::format("uav{}", k);
     nets_.push_back(std::make_unique<QNetwork>(name, sizes, online_max, target_max,
                                                DeriveSeed(seed, 200 + static_cast<uint64_t>(k)), lr,
-                                               static_cast<float>(cfg.grad_clip)));
+                                               static_cast<float>(cfg.grad_clip), options));
   }
 }
 

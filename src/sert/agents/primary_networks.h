@@ -4,8 +4,12 @@
 // deep RL"), trained on every UAV's transitions. A shared network's input is the observation
 // followed by the UAV's index one-hot over kSharedNetworkSlots slots, so the same network
 // serves any fleet up to that size; with learner.uav_id_input = false the observation alone, so
-// it serves any fleet. The encoders write a network's input columns from the replay
-// store or from a view the caller built; the bootstrap values serve every target of the family.
+// it serves any fleet. With learner.move_prior = β (the window frame) every Q-value of move a
+// is the network's output plus β times the observation's scalar for a toward the nearest cell
+// left (+1 nearer, 0, −1 farther): the network learns what to add to that direction, and where
+// it has learned nothing the direction decides (our addition). The encoders write a network's input
+// columns from the replay store or from a view the caller built; the bootstrap values serve every
+// target of the family.
 #pragma once
 
 #include <cstdint>
@@ -24,6 +28,9 @@ namespace sert::agents {
 // The slots of a shared network's UAV one-hot: the largest fleet one shared network flies (its
 // input size, fixed in every saved model).
 inline constexpr int kSharedNetworkSlots = 8;
+
+// The primary networks' MLP options: learner.move_prior's output prior, or none.
+nn::MlpOptions MovePriorOptions(const LearnerConfig& cfg);
 
 class PrimaryNetworks {
  public:

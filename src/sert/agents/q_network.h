@@ -16,12 +16,14 @@ namespace sert::agents {
 
 struct QNetwork {
   // sizes = {in, hidden..., 4}; `max_batch` bounds online and target batches separately.
+  // `options` (the move prior) apply to both.
   QNetwork(const std::string& name, std::vector<int> sizes, int online_max_batch,
-           int target_max_batch, uint64_t seed, float lr, float grad_clip)
+           int target_max_batch, uint64_t seed, float lr, float grad_clip,
+           nn::MlpOptions options = {})
       : online_store(std::make_unique<nn::ParamStore>()),
         target_store(std::make_unique<nn::ParamStore>()),
-        online(*online_store, name, sizes, online_max_batch, seed),
-        target(*target_store, name, sizes, target_max_batch, seed),
+        online(*online_store, name, sizes, online_max_batch, seed, options),
+        target(*target_store, name, sizes, target_max_batch, seed, options),
         adam(*online_store, MakeAdamOptions(lr, grad_clip)) {
     nn::HardUpdate(*online_store, *target_store);
   }

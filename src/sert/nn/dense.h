@@ -41,6 +41,10 @@ class Dense {
   void Backward(const ConstMatrixRef& dy, bool want_input_grad);
 
   ConstMatrixMap Output() const { return {y_.data(), out_, batch_}; }
+  // The output and input-gradient buffers, for a caller that adds a term of its own to an
+  // identity output and its input gradient (MlpOptions' prior).
+  MatrixMap MutableOutput() { return {y_.data(), out_, batch_}; }
+  MatrixMap MutableInputGrad() { return {dx_.data(), in_, batch_}; }
   ConstMatrixMap InputGrad() const { return {dx_.data(), in_, batch_}; }  // [in, B]
 
   MatrixMap Weight() { return store_->ValueMatrix(w_offset_, out_, in_); }

@@ -24,11 +24,21 @@ Mlp::Mlp(ParamStore& store, const std::string& name, std::vector<int> sizes, int
   param_begin_ = layers_.front().ParamBegin();
   param_end_ = layers_.back().ParamEnd();
   layers_.front().SetSparseInput(options.sparse_input, options.sparse_max_density);
+  if (options.prior_weight != 0) {
+    SERT_CHECK(options.output == Activation::kIdentity);
+    SERT_CHECK(options.prior_offset >= 0 && options.prior_offset + sizes_.back() <= sizes_.front());
+    prior_offset_ = options.prior_offset;
+    prior_weight_ = options.prior_weight;
+  }
 }
 
 ConstMatrixMap Mlp::Forward(const ConstMatrixRef& x) {
   layers_.front().Forward(x);
   for (size_t k = 1; k < layers_.size(); ++k) layers_[k].Forward(layers_[k - 1].Output());
+  if (prior_weight_ != 0) {
+    layers_.back().MutableOutput().noalias() +=
+        prior_weight_ * x.middleRows(prior_offset_, sizes_.back());
+  }
   return Output();
 }
 
@@ -37,6 +47,10 @@ void Mlp::Backward(const ConstMatrixRef& d_out, bool want_input_grad) {
   layers_[n - 1].Backward(d_out, /*want_input_grad=*/n > 1 || want_input_grad);
   for (size_t k = n - 1; k-- > 0;) {
     layers_[k].Backward(layers_[k + 1].InputGrad(), /*want_input_grad=*/k > 0 || want_input_grad);
+  }
+  if (want_input_grad && prior_weight_ != 0) {
+    layers_.front().MutableInputGrad().middleRows(prior_offset_, sizes_.back()).noalias() +=
+        prior_weight_ * d_out;
   }
 }
 

@@ -23,6 +23,11 @@ struct MlpOptions {
   Activation output = Activation::kIdentity;      // activation of the output layer
   SparseInput sparse_input = SparseInput::kAuto;  // first layer only
   float sparse_max_density = kDefaultSparseMaxDensity;
+  // A fixed prior on the outputs (identity output only): output row a of column b gets
+  // prior_weight * x(prior_offset + a, b) added. It has no parameters, so the parameter
+  // gradients are unchanged; the input gradient gets its term (0: none).
+  int prior_offset = 0;
+  float prior_weight = 0;
 };
 
 class Mlp {
@@ -57,6 +62,8 @@ class Mlp {
  private:
   std::vector<int> sizes_;
   std::vector<Dense> layers_;
+  int prior_offset_ = 0;
+  float prior_weight_ = 0;
   size_t param_begin_ = 0;
   size_t param_end_ = 0;
 };

@@ -92,6 +92,12 @@ void RunConfig::Validate(const std::string& source) const {
         "must be \"window\" (it is \"{}\")",
         l.observation));
   }
+  if (l.move_prior != 0 && l.Frame().frame != world::ObsFrame::kWindow) {
+    fail(fmt::format(
+        "learner.move_prior = {} adds the window observation's move scalars to the Q-values: "
+        "learner.observation must be \"window\" (it is \"{}\")",
+        l.move_prior, l.observation));
+  }
   if (!l.uav_id_input && !l.shared_network) {
     fail(
         "learner.uav_id_input = false applies to one network shared by the UAVs: "

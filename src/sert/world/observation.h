@@ -107,6 +107,13 @@ inline int LocalObsSize(int rows, int cols, ObsSpec spec = {}) {
   }
   return kLocalPlanes * LocalPlaneCells(rows, cols, spec.frame) + kLocalScalars;
 }
+// Where the window frame's per-move scalars toward the nearest cell left to cover begin (up,
+// down, left, right): after the planes and the endurance and connected scalars.
+inline int WindowMoveScalarOffset(ObsSpec spec) {
+  const int fine = 2 * spec.window_radius + 1;
+  const int coarse = 2 * spec.coarse_radius + 1;
+  return kWindowPlanes * fine * fine + kCoarsePlanes * coarse * coarse + 2;
+}
 enum class StateKind : uint8_t { kGrid, kSummary };
 inline constexpr int kMaxStateBlocks = 32;
 inline constexpr int kDefaultStateBlocks = 8;
