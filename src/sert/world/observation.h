@@ -85,6 +85,10 @@ inline constexpr int kLocalScalars = 2;
 inline constexpr int kWindowPlanes = 7;
 inline constexpr int kCoarsePlanes = 3;
 inline constexpr int kWindowScalars = 10;
+// Within the window's scalars: the per-move steps toward the nearest cell left (up, down, left,
+// right), then those toward the nearest cell of the UAV's share, then the idle input.
+inline constexpr int kWindowNearestMoves = 2;
+inline constexpr int kWindowShareMoves = 6;
 inline constexpr float kFrontierScale = 32.0f;  // frontier distance in cells that reads as 0
 inline constexpr float kIdleScale = 32.0f;      // idle steps that read as 1
 // Grids up to kWindowWholeSide cells a side are searched whole; on larger ones the window
@@ -98,21 +102,21 @@ inline constexpr int kGuideBlock = 8;
 inline int LocalPlaneCells(int rows, int cols, ObsFrame frame) {
   return frame == ObsFrame::kAbsolute ? rows * cols : (2 * rows - 1) * (2 * cols - 1);
 }
+// Where the window frame's scalars begin: after its fine and coarse planes.
+inline int WindowScalarOffset(ObsSpec spec) {
+  const int fine = 2 * spec.window_radius + 1;
+  const int coarse = 2 * spec.coarse_radius + 1;
+  return kWindowPlanes * fine * fine + kCoarsePlanes * coarse * coarse;
+}
 inline int LocalObsSize(int rows, int cols, ObsSpec spec = {}) {
   if (spec.frame == ObsFrame::kWindow) {
-    const int fine = 2 * spec.window_radius + 1;
-    const int coarse = 2 * spec.coarse_radius + 1;
-    return kWindowPlanes * fine * fine + kCoarsePlanes * coarse * coarse + kWindowScalars +
-           (spec.idle_input ? 1 : 0);
+    return WindowScalarOffset(spec) + kWindowScalars + (spec.idle_input ? 1 : 0);
   }
   return kLocalPlanes * LocalPlaneCells(rows, cols, spec.frame) + kLocalScalars;
 }
-// Where the window frame's per-move scalars toward the nearest cell left to cover begin (up,
-// down, left, right): after the planes and the endurance and connected scalars.
+// Where the window frame's per-move scalars toward the nearest cell left to cover begin.
 inline int WindowMoveScalarOffset(ObsSpec spec) {
-  const int fine = 2 * spec.window_radius + 1;
-  const int coarse = 2 * spec.coarse_radius + 1;
-  return kWindowPlanes * fine * fine + kCoarsePlanes * coarse * coarse + 2;
+  return WindowScalarOffset(spec) + kWindowNearestMoves;
 }
 enum class StateKind : uint8_t { kGrid, kSummary };
 inline constexpr int kMaxStateBlocks = 32;

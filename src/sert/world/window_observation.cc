@@ -228,8 +228,8 @@ void window::EncodeOn(const LocalView& v, std::span<const BitRowsBfs::Seed> seed
       at[static_cast<int>(m)] = p;
     }
   };
-  progress(dist, sc + 2);
-  progress(mine, sc + 6);
+  progress(dist, sc + kWindowNearestMoves);
+  progress(mine, sc + kWindowShareMoves);
   if (v.frame.idle_input) {
     sc[kWindowScalars] = std::min(1.0f, static_cast<float>(v.idle_steps) / kIdleScale);
   }
