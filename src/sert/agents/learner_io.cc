@@ -72,14 +72,20 @@ bool CheckUavId(const LearnerShape& shape, const SafetensorsFile& file, const st
   return id;
 }
 
+// A flag written only where it is set: whether metadata `key` is present, which must read "1".
+bool MetaFlag(const SafetensorsFile& file, const char* key, const std::string& path) {
+  const auto it = file.metadata.find(key);
+  if (it == file.metadata.end()) return false;
+  if (it->second != "1") {
+    ThrowInput("{}: metadata '{}' = '{}' is not '1'", path, key, it->second.substr(0, 40));
+  }
+  return true;
+}
+
 // The file's networks read the idle input where the learner's do (files without the key:
 // they do not).
 void CheckIdle(const LearnerShape& shape, const SafetensorsFile& file, const std::string& path) {
-  const auto it = file.metadata.find("idle_input");
-  if (it != file.metadata.end() && it->second != "1") {
-    ThrowInput("{}: metadata 'idle_input' = '{}' is not '1'", path, it->second.substr(0, 40));
-  }
-  const bool idle = it != file.metadata.end();
+  const bool idle = MetaFlag(file, "idle_input", path);
   if (idle != shape.idle_input) {
     ThrowInput(
         "{}: the file's networks {} the idle input, this learner's {} "
@@ -138,10 +144,7 @@ int MixerStateBlocks(const SafetensorsFile& file, const std::string& path) {
 }
 
 bool MixerPerUav(const SafetensorsFile& file, const std::string& path) {
-  const auto it = file.metadata.find("mixer_per_uav");
-  if (it == file.metadata.end()) return false;
-  if (it->second != "1")
-    ThrowInput("{}: metadata 'mixer_per_uav' = '{}' is not '1'", path, it->second);
+  if (!MetaFlag(file, "mixer_per_uav", path)) return false;
   if (MixerStateBlocks(file, path) == 0) {
     ThrowInput("{}: metadata 'mixer_per_uav' needs mixer_state 'summary'", path);
   }
