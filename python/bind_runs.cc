@@ -124,7 +124,7 @@ void BindRuns(pyb::module_& m) {
       [](const std::string& planner, const std::string& run, const std::string& algo,
          const std::string& preset, const std::string& scenario,
          const std::vector<std::string>& overrides, int episodes, uint64_t seed, bool loop_guard,
-         int lookahead) {
+         int lookahead, std::optional<double> move_prior) {
         EvaluateRequest req;
         req.planner = planner;
         req.run = run;
@@ -136,6 +136,7 @@ void BindRuns(pyb::module_& m) {
         req.seed = seed;
         req.loop_guard = loop_guard;
         req.lookahead = lookahead;
+        req.move_prior = move_prior;
         MetricsColumns cols;
         {
           pyb::gil_scoped_release release;
@@ -154,7 +155,8 @@ void BindRuns(pyb::module_& m) {
       },
       pyb::arg("planner"), pyb::arg("run"), pyb::arg("algo"), pyb::arg("preset"),
       pyb::arg("scenario"), pyb::arg("overrides"), pyb::arg("episodes"), pyb::arg("seed"),
-      pyb::arg("loop_guard") = false, pyb::arg("lookahead") = 0);
+      pyb::arg("loop_guard") = false, pyb::arg("lookahead") = 0,
+      pyb::arg("move_prior") = std::nullopt);
 }
 
 }  // namespace sert::py

@@ -56,10 +56,17 @@ MetricsColumns EvaluateRun(const EvaluateRequest& req) {
   const train::EvalAlgo resolved = train::ResolveEvalAlgo(req.algo, run_cfg.learner.algo, "algo");
   const std::string& algo = resolved.name;
   const bool plus = resolved.plus;
+  if (req.move_prior && run_cfg.learner.Frame().frame != world::ObsFrame::kWindow) {
+    ThrowInput(
+        "move_prior = {} adds the window observation's move scalars to the Q-values: {} has "
+        "learner.observation = \"{}\"",
+        *req.move_prior, member, run_cfg.learner.observation);
+  }
   const auto policy = train::MakeEvalPolicy(req.run, member, run_cfg, sc.config, sc.base_dir,
-                                            *sc.world, plus, req.loop_guard, algo);
+                                            *sc.world, plus, req.loop_guard, algo, req.move_prior);
   std::unique_ptr<fault::LookaheadPolicy> lookahead;
-  if (req.lookahead > 0) lookahead = std::make_unique<fault::LookaheadPolicy>(*policy, req.lookahead);
+  if (req.lookahead > 0)
+    lookahead = std::make_unique<fault::LookaheadPolicy>(*policy, req.lookahead);
   world::Policy& flown = lookahead ? static_cast<world::Policy&>(*lookahead) : *policy;
   world::Env env(sc.world);
   MetricsColumns out;
@@ -86,6 +93,7 @@ MetricsColumns Evaluate(const EvaluateRequest& req) {
     if (!req.algo.empty()) ThrowInput("evaluate: algo applies to a run, not to a planner");
     if (req.loop_guard) ThrowInput("evaluate: loop_guard applies to a run, not to a planner");
     if (req.lookahead != 0) ThrowInput("evaluate: lookahead applies to a run, not to a planner");
+    if (req.move_prior) ThrowInput("evaluate: move_prior applies to a run, not to a planner");
     return EvaluatePlanner(req);
   }
   return EvaluateRun(req);

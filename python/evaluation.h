@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,9 @@ struct EvaluateRequest {
   int episodes = 100;
   uint64_t seed = 1;
   bool loop_guard = false;  // run only: `sert eval --loop-guard` (fault/loop_guard.h)
-  int lookahead = 0;  // run only: `sert eval --lookahead K` (fault/learned_lookahead.h)
+  int lookahead = 0;        // run only: `sert eval --lookahead K` (fault/learned_lookahead.h)
+  // run only: `sert eval --move-prior BETA` (agents::Learner::SetMovePrior); none: the run's
+  std::optional<double> move_prior;
 };
 
 MetricsColumns Evaluate(const EvaluateRequest& req);

@@ -11,12 +11,14 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "commands.h"
 #include "results_output.h"
 #include "scenario_loading.h"
+#include "sert/agents/learner_config.h"
 #include "sert/core/atomic_file.h"
 #include "sert/core/error.h"
 #include "sert/core/progress.h"
@@ -47,6 +49,7 @@ struct EvalArgs {
   std::string trace_file;
   bool loop_guard = false;
   int lookahead = 0;
+  std::optional<double> move_prior;
 };
 
 // Replaces src's [faults] with the file's, then re-applies the --set faults.* overrides.
@@ -141,8 +144,15 @@ void RunEval(const EvalArgs& args) {
       train::ResolveEvalAlgo(args.algo, run_cfg.learner.algo, "--algo");
   const std::string& algo = resolved.name;
   const bool plus = resolved.plus;
-  const auto policy = train::MakeEvalPolicy(args.run_dir, member, run_cfg, sc.config, src.base_dir,
-                                            *sc.world, plus, args.loop_guard, algo);
+  if (args.move_prior && run_cfg.learner.Frame().frame != world::ObsFrame::kWindow) {
+    ThrowInput(
+        "--move-prior {} adds the window observation's move scalars to the Q-values: {} has "
+        "learner.observation = \"{}\"",
+        *args.move_prior, member, run_cfg.learner.observation);
+  }
+  const auto policy =
+      train::MakeEvalPolicy(args.run_dir, member, run_cfg, sc.config, src.base_dir, *sc.world, plus,
+                            args.loop_guard, algo, args.move_prior);
 
   std::unique_ptr<fault::LookaheadPolicy> lookahead;
   if (args.lookahead > 0)
@@ -177,6 +187,7 @@ void RunEval(const EvalArgs& args) {
   summary["algo"] = algo;
   summary["loop_guard"] = args.loop_guard;
   summary["lookahead"] = args.lookahead;
+  summary["move_prior"] = args.move_prior ? *args.move_prior : run_cfg.learner.move_prior;
   if (lookahead) {
     summary["lookahead_overrides_per_episode"] =
         static_cast<double>(overrides) / static_cast<double>(args.episodes);
@@ -203,6 +214,7 @@ void RunEval(const EvalArgs& args) {
     fmt::print("  loop-guard moves    {:.2f} per episode\n",
                f["loop_guard_overrides"]["mean"].get<double>());
   }
+  if (args.move_prior) fmt::print("  move prior          {:g}\n", *args.move_prior);
   if (lookahead) {
     fmt::print("  lookahead moves     {:.2f} per episode (K = {})\n",
                summary["lookahead_overrides_per_episode"].get<double>(), args.lookahead);
@@ -246,6 +258,12 @@ void AddEvalCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, fault::LookaheadPolicy::kMaxHorizon))
       ->type_name("K");
+  cmd->add_option("--move-prior", args->move_prior,
+                  "fly the networks with move prior BETA: each move's Q-value plus BETA times "
+                  "the window observation's scalar for that move toward the nearest cell left "
+                  "(default: the run's learner.move_prior; not in the paper)")
+      ->check(CLI::Range(0.0, agents::kMaxMovePrior))
+      ->type_name("BETA");
   cmd->add_option("--episodes", args->episodes, "evaluation episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 100'000'000));

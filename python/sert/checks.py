@@ -21,6 +21,18 @@ def integer(name, value, lo, hi):
     return int(value)
 
 
+def number(name, value, lo, hi, allow_none=False):
+    """A finite real (int or float, not a bool or str; or None where allowed) in [lo, hi], as
+    a float."""
+    if value is None and allow_none:
+        return None
+    if isinstance(value, (bool, np.bool_)) or \
+            not isinstance(value, (int, float, np.integer, np.floating)) or \
+            not np.isfinite(value) or not lo <= value <= hi:
+        raise ValueError(f"{name} = {value!r}: expected a number in {lo:g}..{hi:g}")
+    return float(value)
+
+
 def seed(value, name="seed"):
     """A seed in 0..2^63 - 1, as `sert simulate --seed` takes it."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or \

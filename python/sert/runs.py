@@ -92,12 +92,13 @@ def load_run(path, fleet=None):
 
 
 def evaluate(run=None, planner=None, preset=None, scenario=None, overrides=None, episodes=100,
-             seed=1, algo=None, loop_guard=False, lookahead=0):
+             seed=1, algo=None, loop_guard=False, lookahead=0, move_prior=None):
     """The episodes of ``sert eval --run RUN`` or ``sert simulate --planner NAME`` (the same
     seeds and scenario rules: a run flies its own scenario unless ``preset`` / ``scenario`` is
     given; ``algo="sert-dqn+"`` for fault-tolerant execution; ``loop_guard=True`` is
-    ``sert eval --loop-guard``; ``lookahead=K`` is ``sert eval --lookahead K``) as {column: ndarray} in metrics.csv's order: episode, seed,
-    then every metric."""
+    ``sert eval --loop-guard``; ``lookahead=K`` is ``sert eval --lookahead K``;
+    ``move_prior=BETA`` is ``sert eval --move-prior BETA``) as {column: ndarray} in
+    metrics.csv's order: episode, seed, then every metric."""
     if isinstance(run, Run):
         run = run.path
     return dict(_sert.evaluate(checks.text("planner", planner, allow_none=True) or "",
@@ -108,4 +109,5 @@ def evaluate(run=None, planner=None, preset=None, scenario=None, overrides=None,
                                _overrides(overrides),
                                checks.integer("episodes", episodes, 1, 100_000_000),
                                checks.seed(seed), checks.flag("loop_guard", loop_guard),
-                               checks.integer("lookahead", lookahead, 0, 100_000)))
+                               checks.integer("lookahead", lookahead, 0, 100_000),
+                               checks.number("move_prior", move_prior, 0, 100, allow_none=True)))

@@ -109,6 +109,22 @@ class RunsTest(TempDirCase):
         with self.assertRaisesRegex(Exception, "lookahead applies to a run"):
             sert.evaluate(planner="greedy", preset="paper-small", episodes=1, lookahead=5)
 
+    def test_evaluate_with_a_move_prior_matches_eval(self):
+        out = os.path.join(self.tmp, "prior")
+        code, _, err = run_cli("eval", "--run", PAPER_SMALL_RUN, "--episodes", "5", "--seed", "7",
+                               "--move-prior", "2.5", "--out", out)
+        self.assertEqual(code, 0, err)
+        metrics = read_csv(os.path.join(out, "metrics.csv"))
+        cols = sert.evaluate(run=PAPER_SMALL_RUN, episodes=5, seed=7, move_prior=2.5)
+        for k, row in enumerate(metrics):
+            for name in ("coverage_time_s", "overlap_cells", "success"):
+                self.assertEqual(float(cols[name][k]), float(row[name]), (k, name))
+        with self.assertRaisesRegex(Exception, "move_prior applies to a run"):
+            sert.evaluate(planner="greedy", preset="paper-small", episodes=1, move_prior=1)
+        for bad in (-0.5, 101, float("nan"), "1", True):
+            with self.assertRaisesRegex(ValueError, r"move_prior = .*: expected a number in 0\.\.100"):
+                sert.evaluate(run=PAPER_SMALL_RUN, episodes=1, move_prior=bad)
+
     def test_tiny_madqn_run_with_per_uav_networks(self):
         run_dir = os.path.join(self.tmp, "madqn")
         code, _, err = run_cli("train", "--preset", "paper-small", "--algo", "madqn",

@@ -10,10 +10,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <span>
 #include <vector>
 
 #include "agents_test_util.h"
+#include "common/test_helpers.h"
 #include "sert/core/error.h"
 
 namespace sert::agents {
@@ -340,6 +343,58 @@ TEST(SizeFreeModel, TheMovePriorAddsTheMoveScalarsToTheQValues) {
   };
   ExpectRefused(cases, *world);
   MakeLearner(prior, TinyReplay(), *world, 1, 1)->LoadModel(file);
+}
+
+// Learner::SetMovePrior flies trained networks with another prior than they were trained
+// with (sert eval --move-prior): a model saved without it gives, after SetMovePrior(0.75), the
+// Q-values of the same weights built with 0.75, and back at 0 its own; the config follows, a
+// value out of range or another frame is refused in one line.
+TEST(SizeFreeModel, SetMovePriorFliesAModelWithAnotherPrior) {
+  const auto world = testing::MakeTestWorld(6, 6, 2);
+  LearnerConfig prior = WindowConfig(true);
+  prior.move_prior = 0.75;
+  const auto plain = MakeLearner(WindowConfig(true), TinyReplay(), *world, 3, 1);
+  const auto with = MakeLearner(prior, TinyReplay(), *world, 3, 1);
+  TempDir dir;
+  const std::string file = dir.Sub("plain.safetensors");
+  plain->SaveModel(file, {});
+  const auto flown = MakeLearner(WindowConfig(true), TinyReplay(), *world, 9, 1);
+  flown->LoadModel(file);
+  std::vector<uint8_t> cdm(36, 0);
+  cdm[1 * 6 + 1] = cdm[1 * 6 + 2] = static_cast<uint8_t>(world::Cell::kCovered);
+  world::LocalView v;
+  v.rows = v.cols = 6;
+  v.cdm = cdm.data();
+  v.self = {1, 2};
+  v.frame = prior.Frame();
+  auto q = [&](Learner& l) {
+    std::array<float, 4> out{};
+    const int net = 0;
+    l.ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1), nullptr,
+                 std::span<std::array<float, 4>>(&out, 1), {});
+    return out;
+  };
+  const auto own = q(*flown);
+  EXPECT_EQ(own, q(*plain));
+  flown->SetMovePrior(0.75);
+  EXPECT_EQ(flown->config().move_prior, 0.75);
+  EXPECT_EQ(q(*flown), q(*with));
+  EXPECT_NE(q(*flown), own);
+  flown->SetMovePrior(0);
+  EXPECT_EQ(q(*flown), own);
+
+  auto refusal = [](const std::function<void()>& f, const std::string& want) {
+    const std::string msg = testutil::ErrorOf(f);
+    EXPECT_NE(msg.find(want), std::string::npos) << msg;
+  };
+  refusal([&] { flown->SetMovePrior(-1); }, "a move prior of -1 is outside [0, 100]");
+  refusal([&] { flown->SetMovePrior(std::nan("")); }, "is outside [0, 100]");
+  LearnerConfig local = WindowConfig(true);
+  local.observation = "absolute";
+  const auto absolute = MakeLearner(local, TinyReplay(), *world, 3, 1);
+  refusal([&] { absolute->SetMovePrior(1); },
+          "this learner's observation is \"absolute\", not \"window\"");
+  absolute->SetMovePrior(0);  // nothing to add
 }
 
 LearnerConfig PerUavConfig() {

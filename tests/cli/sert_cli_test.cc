@@ -447,6 +447,33 @@ TEST_F(SertCli, EvalWithTheLookaheadFliesTheUgvsRolloutOverTheNetwork) {
   EXPECT_FALSE(fs::exists(dir_ / "x"));
 }
 
+TEST_F(SertCli, EvalWithAMovePriorFliesTheNetworkPlusTheMoveScalars) {
+  // --move-prior BETA (agents::Learner::SetMovePrior) on models/paper-large, trained without
+  // one: 0 flies the network as it is, 100 lets the window's move scalars decide (another
+  // policy: on 5 x 5 paper-small's network already moves as they say); BETA in summary.json; out of
+  // range, or a run without the window observation, refused in one line.
+  const std::string run = std::string(SERT_SOURCE_DIR) + "/models/paper-large";
+  ASSERT_EQ(Run("eval --run " + run + " --episodes 3 --seed 1 --out plain"), 0) << err_;
+  ASSERT_EQ(Run("eval --run " + run + " --episodes 3 --seed 1 --move-prior 0 --out zero"), 0)
+      << err_;
+  ASSERT_EQ(Run("eval --run " + run + " --episodes 3 --seed 1 --move-prior 100 --out high"), 0)
+      << err_;
+  EXPECT_THAT(out_, HasSubstr("move prior          100"));
+  EXPECT_EQ(Slurp(dir_ / "zero" / "metrics.csv"), Slurp(dir_ / "plain" / "metrics.csv"));
+  EXPECT_NE(Slurp(dir_ / "high" / "metrics.csv"), Slurp(dir_ / "plain" / "metrics.csv"));
+  EXPECT_THAT(Slurp(dir_ / "high" / "summary.json"), HasSubstr("\"move_prior\": 100"));
+  EXPECT_THAT(Slurp(dir_ / "plain" / "summary.json"), HasSubstr("\"move_prior\": 0"));
+  ExpectInputError("eval --run " + run + " --episodes 1 --move-prior 101 --out x", "--move-prior");
+  ASSERT_EQ(Run("train --preset paper-small --learner-preset paper --episodes 1 --seed 1 --out a"
+                " --set learner.learning_starts=100000"),
+            0)
+      << err_;
+  ExpectInputError("eval --run a --episodes 1 --move-prior 1 --out y",
+                   "--move-prior 1 adds the window observation's move scalars");
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
+  EXPECT_FALSE(fs::exists(dir_ / "y"));
+}
+
 TEST_F(SertCli, ResumeRefusesTheOptionsItWouldIgnore) {
   for (const char* option :
        {"--episodes 5", "--seed 3", "--algo madqn", "--map floor_small", "--fleet-sizes 1,2",

@@ -250,6 +250,7 @@ class ScriptedLearner final : public agents::Learner {
   long long train_steps() const override { return inner_->train_steps(); }
   agents::PhaseTimes phase_times() const override { return inner_->phase_times(); }
   void InitFrom(const std::string& path) override { inner_->InitFrom(path); }
+  void SetMovePrior(double beta) override { inner_->SetMovePrior(beta); }
   void SaveModel(const std::string& path,
                  const std::map<std::string, std::string>& metadata) const override {
     inner_->SaveModel(path, metadata);

@@ -106,6 +106,22 @@ TEST(Mlp, TheOutputPriorAddsItsInputRowsAndKeepsTheGradients) {
   EXPECT_EQ(a.Grads(), b.Grads());
 }
 
+// SetOutputPrior gives a network built without the prior the outputs of one built with it
+// (the same weights), and weight 0 takes it away again.
+TEST(Mlp, SetOutputPriorReplacesTheBuiltPrior) {
+  ParamStore a, b;
+  Mlp built(a, "q", {6, 8, 3}, 4, 5, {.prior_offset = 1, .prior_weight = 0.5f});
+  Mlp later(b, "q", {6, 8, 3}, 4, 5);
+  Rng rng(7);
+  const Matrix x = RandomMatrix(6, 4, rng);
+  const Matrix plain = later.Forward(x);
+  later.SetOutputPrior(1, 0.5f);
+  EXPECT_FLOAT_EQ(later.OutputPriorWeight(), 0.5f);
+  EXPECT_EQ(Matrix(later.Forward(x)), Matrix(built.Forward(x)));
+  built.SetOutputPrior(1, 0);
+  EXPECT_EQ(Matrix(built.Forward(x)), plain);
+}
+
 TEST(Mlp, SparseAndDenseFirstLayerAgree) {
   ParamStore ds, ss;
   Mlp dense(ds, "q", {1125, 128, 64, 4}, 64, 9, {.sparse_input = SparseInput::kOff});

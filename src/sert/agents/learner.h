@@ -102,6 +102,12 @@ class Learner {
   // window observation on any grid, a shared network with any fleet): the primary networks
   // only, and MixerTrained() turns false.
   virtual std::map<std::string, std::string> LoadModel(const std::string& path) = 0;
+  // Flies the networks with move prior β instead of the learner.move_prior they were trained
+  // with (the window frame only; 0 removes it): each move's Q-value plus β times the
+  // observation's scalar for that move toward the nearest cell left. For execution
+  // (`sert eval --move-prior`); config().move_prior follows, so a saved model says what its
+  // networks compute. InputError for another frame or β outside [0, kMaxMovePrior].
+  virtual void SetMovePrior(double beta) = 0;
   // Whether the mixing network holds trained weights for this learner's grid and fleet (false
   // after loading a model of another size; ViewValues then gives no mixing weights).
   virtual bool MixerTrained() const { return true; }

@@ -137,6 +137,8 @@ enum class MarginCosts { kNone, kTies, kSteps };
 inline constexpr std::array<std::string_view, 3> kMarginCostNames = {"none", "ties", "steps"};
 enum class NStepCut { kNone, kOffLabel };
 inline constexpr std::array<std::string_view, 2> kNStepCutNames = {"none", "off_label"};
+// The largest move prior β (learner.move_prior, sert eval --move-prior).
+inline constexpr double kMaxMovePrior = 100;
 
 struct LearnerConfig {
   std::string algo = "sert-dqn";
@@ -250,7 +252,7 @@ struct LearnerConfig {
     v.Optional("move_prior", move_prior, 0.0,
                "window frame: each move's Q-value is the network's plus this times the "
                "observation's scalar for that move toward the nearest cell left (0: none)",
-               Range{0, 100});
+               Range{0, kMaxMovePrior});
     v.Field("shared_network", shared_network,
             "one primary network for every UAV (UAV index one-hot as input)");
     v.Optional("uav_id_input", uav_id_input, true,

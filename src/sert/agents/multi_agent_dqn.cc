@@ -297,6 +297,20 @@ std::map<std::string, std::string> MultiAgentDqn::LoadModel(const std::string& p
   return metadata;
 }
 
+void MultiAgentDqn::SetMovePrior(double beta) {
+  if (!(beta >= 0 && beta <= kMaxMovePrior)) {
+    ThrowInput("a move prior of {} is outside [0, {}]", beta, kMaxMovePrior);
+  }
+  if (beta != 0 && frame_.frame != world::ObsFrame::kWindow) {
+    ThrowInput(
+        "a move prior adds the window observation's move scalars to the Q-values: this "
+        "learner's observation is \"{}\", not \"window\"",
+        cfg_.observation);
+  }
+  cfg_.move_prior = beta;
+  nets_.SetMovePrior(cfg_);
+}
+
 void MultiAgentDqn::SaveState(const std::string& path) const {
   SaveStateFile(path, Shape(), train_steps_, nets_, Mixer(), Average(), sampler_);
 }

@@ -75,6 +75,7 @@ class MultiAgentDqn final : public Learner {
                  const std::map<std::string, std::string>& metadata) const override;
   std::map<std::string, std::string> LoadModel(const std::string& path) override;
   bool MixerTrained() const override { return mixer_trained_; }
+  void SetMovePrior(double beta) override;
   void SaveState(const std::string& path) const override;
   void LoadState(const std::string& path) override;
 

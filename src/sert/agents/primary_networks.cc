@@ -51,6 +51,14 @@ PrimaryNetworks::PrimaryNetworks(const LearnerConfig& cfg, int uavs, int obs_siz
   }
 }
 
+void PrimaryNetworks::SetMovePrior(const LearnerConfig& cfg) {
+  const nn::MlpOptions o = MovePriorOptions(cfg);
+  for (auto& net : nets_) {
+    net->online.SetOutputPrior(o.prior_offset, o.prior_weight);
+    net->target.SetOutputPrior(o.prior_offset, o.prior_weight);
+  }
+}
+
 std::string PrimaryNetworks::Prefix(int k) const {
   return shared_ ? std::string("shared.") : fmt::format("uav{}.", k);
 }

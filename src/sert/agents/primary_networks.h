@@ -70,6 +70,8 @@ class PrimaryNetworks {
 
   void SoftUpdateTargets(float tau);
   void HardSyncTargets();
+  // Gives every network (online and target) the move prior of `cfg` (MovePriorOptions).
+  void SetMovePrior(const LearnerConfig& cfg);
 
  private:
   bool shared_;

@@ -24,12 +24,17 @@ Mlp::Mlp(ParamStore& store, const std::string& name, std::vector<int> sizes, int
   param_begin_ = layers_.front().ParamBegin();
   param_end_ = layers_.back().ParamEnd();
   layers_.front().SetSparseInput(options.sparse_input, options.sparse_max_density);
-  if (options.prior_weight != 0) {
-    SERT_CHECK(options.output == Activation::kIdentity);
-    SERT_CHECK(options.prior_offset >= 0 && options.prior_offset + sizes_.back() <= sizes_.front());
-    prior_offset_ = options.prior_offset;
-    prior_weight_ = options.prior_weight;
+  identity_output_ = options.output == Activation::kIdentity;
+  SetOutputPrior(options.prior_offset, options.prior_weight);
+}
+
+void Mlp::SetOutputPrior(int offset, float weight) {
+  if (weight != 0) {
+    SERT_CHECK(identity_output_);
+    SERT_CHECK(offset >= 0 && offset + sizes_.back() <= sizes_.front());
   }
+  prior_offset_ = weight != 0 ? offset : 0;
+  prior_weight_ = weight;
 }
 
 ConstMatrixMap Mlp::Forward(const ConstMatrixRef& x) {

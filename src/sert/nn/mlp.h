@@ -46,6 +46,11 @@ class Mlp {
   // use for it.
   void Backward(const ConstMatrixRef& d_out, bool want_input_grad = false);
 
+  // Replaces the output prior of MlpOptions (weight 0 removes it): execution may fly trained
+  // weights with another prior than they were trained with.
+  void SetOutputPrior(int offset, float weight);
+  float OutputPriorWeight() const { return prior_weight_; }
+
   ConstMatrixMap Output() const { return layers_.back().Output(); }
   ConstMatrixMap InputGrad() const { return layers_.front().InputGrad(); }
 
@@ -62,6 +67,7 @@ class Mlp {
  private:
   std::vector<int> sizes_;
   std::vector<Dense> layers_;
+  bool identity_output_ = true;
   int prior_offset_ = 0;
   float prior_weight_ = 0;
   size_t param_begin_ = 0;

@@ -24,9 +24,11 @@ EvalAlgo ResolveEvalAlgo(const std::string& requested, const std::string& run_al
 std::unique_ptr<fault::FaultTolerantPolicy> MakeEvalPolicy(
     const std::string& run_dir, const std::string& member, const RunConfig& member_cfg,
     const world::ScenarioConfig& scenario, const std::string& base_dir, const world::World& world,
-    bool plus, bool loop_guard, std::string name) {
+    bool plus, bool loop_guard, std::string name, std::optional<double> move_prior) {
   auto learner = LoadTrainedLearner(member, member_cfg, world);
-  fault::PolicyBank bank = LoadPolicyBank(run_dir, scenario, base_dir, world.num_uavs());
+  if (move_prior) learner->SetMovePrior(*move_prior);
+  fault::PolicyBank bank =
+      LoadPolicyBank(run_dir, scenario, base_dir, world.num_uavs(), move_prior);
   return std::make_unique<fault::FaultTolerantPolicy>(
       std::move(learner), std::move(bank),
       plus ? fault::ExecutionMode::kPlus : fault::ExecutionMode::kStale, std::move(name),

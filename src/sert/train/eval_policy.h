@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -29,11 +30,13 @@ EvalAlgo ResolveEvalAlgo(const std::string& requested, const std::string& run_al
 // `member` is RunForFleet(run_dir, world.num_uavs()) and `member_cfg` its config; the bank's
 // members are loaded for `scenario` (file paths relative to `base_dir`). `plus` selects
 // SERT-DQN+, `loop_guard` the loop guard of greedy execution (fault/loop_guard.h); `name` is
-// the policy's name in summaries and traces. Throws InputError naming
-// the file on a missing or mismatched model.
+// the policy's name in summaries and traces; `move_prior`, where given, the move prior β every
+// network of the run flies with instead of its trained learner.move_prior
+// (Learner::SetMovePrior). Throws InputError naming the file on a missing or mismatched model,
+// and naming `move_prior` for a learner without the window observation.
 std::unique_ptr<fault::FaultTolerantPolicy> MakeEvalPolicy(
     const std::string& run_dir, const std::string& member, const RunConfig& member_cfg,
     const world::ScenarioConfig& scenario, const std::string& base_dir, const world::World& world,
-    bool plus, bool loop_guard, std::string name);
+    bool plus, bool loop_guard, std::string name, std::optional<double> move_prior = {});
 
 }  // namespace sert::train

@@ -120,7 +120,8 @@ std::string RunForFleet(const std::string& run_dir, int k) {
 }
 
 fault::PolicyBank LoadPolicyBank(const std::string& run_dir, const world::ScenarioConfig& scenario,
-                                 const std::string& base_dir, int exclude) {
+                                 const std::string& base_dir, int exclude,
+                                 std::optional<double> move_prior) {
   fault::PolicyBank bank;
   if (!IsBankRun(run_dir)) return bank;
   for (int k : BankFleetSizes(run_dir)) {
@@ -131,7 +132,9 @@ fault::PolicyBank LoadPolicyBank(const std::string& run_dir, const world::Scenar
     shaped.scenario = scenario;
     shaped = BankMemberConfig(shaped, k);
     const auto w = world::World::Make(shaped.scenario, base_dir);
-    bank.Add(k, LoadTrainedLearner(member, cfg, *w));
+    auto learner = LoadTrainedLearner(member, cfg, *w);
+    if (move_prior) learner->SetMovePrior(*move_prior);
+    bank.Add(k, std::move(learner));
   }
   return bank;
 }

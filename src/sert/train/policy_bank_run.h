@@ -12,6 +12,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,8 +57,10 @@ RunScenarioTable ReadRunScenarioTable(const std::string& run_dir);
 std::string RunForFleet(const std::string& run_dir, int k);
 
 // Every member of the bank except `exclude`, each loaded for `scenario` with fleet.uavs = k
-// (empty for an ordinary run).
+// (empty for an ordinary run); with `move_prior`, each flies that move prior
+// (Learner::SetMovePrior).
 fault::PolicyBank LoadPolicyBank(const std::string& run_dir, const world::ScenarioConfig& scenario,
-                                 const std::string& base_dir, int exclude);
+                                 const std::string& base_dir, int exclude,
+                                 std::optional<double> move_prior = {});
 
 }  // namespace sert::train
