@@ -56,12 +56,7 @@ MetricsColumns EvaluateRun(const EvaluateRequest& req) {
   const train::EvalAlgo resolved = train::ResolveEvalAlgo(req.algo, run_cfg.learner.algo, "algo");
   const std::string& algo = resolved.name;
   const bool plus = resolved.plus;
-  if (req.move_prior && run_cfg.learner.Frame().frame != world::ObsFrame::kWindow) {
-    ThrowInput(
-        "move_prior = {} adds the window observation's move scalars to the Q-values: {} has "
-        "learner.observation = \"{}\"",
-        *req.move_prior, member, run_cfg.learner.observation);
-  }
+  train::CheckMovePriorOption(req.move_prior, run_cfg, member, "move_prior =");
   const auto policy = train::MakeEvalPolicy(req.run, member, run_cfg, sc.config, sc.base_dir,
                                             *sc.world, plus, req.loop_guard, algo, req.move_prior);
   std::unique_ptr<fault::LookaheadPolicy> lookahead;

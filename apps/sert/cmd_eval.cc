@@ -144,12 +144,7 @@ void RunEval(const EvalArgs& args) {
       train::ResolveEvalAlgo(args.algo, run_cfg.learner.algo, "--algo");
   const std::string& algo = resolved.name;
   const bool plus = resolved.plus;
-  if (args.move_prior && run_cfg.learner.Frame().frame != world::ObsFrame::kWindow) {
-    ThrowInput(
-        "--move-prior {} adds the window observation's move scalars to the Q-values: {} has "
-        "learner.observation = \"{}\"",
-        *args.move_prior, member, run_cfg.learner.observation);
-  }
+  train::CheckMovePriorOption(args.move_prior, run_cfg, member, "--move-prior");
   const auto policy =
       train::MakeEvalPolicy(args.run_dir, member, run_cfg, sc.config, src.base_dir, *sc.world, plus,
                             args.loop_guard, algo, args.move_prior);

@@ -137,6 +137,8 @@ class RunsTest(TempDirCase):
         self.assertEqual(run.env_kwargs["obs_kind"], "local-only")
         self.assertIn("uav1.uav1.0.weight", run.networks)
         self.assertEqual(run.networks["uav0.uav0.0.weight"].shape[1], 5 * 81 + 2)
+        with self.assertRaisesRegex(Exception, "move_prior = 1 adds the window observation's"):
+            sert.evaluate(run=run_dir, episodes=1, move_prior=1)
 
     def test_a_run_over_several_grid_sides_flies_a_map_of_its_own(self):
         # train.grid_sides names the run's training grids: evaluate with a map.file override

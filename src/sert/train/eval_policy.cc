@@ -21,6 +21,16 @@ EvalAlgo ResolveEvalAlgo(const std::string& requested, const std::string& run_al
   return a;
 }
 
+void CheckMovePriorOption(std::optional<double> move_prior, const RunConfig& member_cfg,
+                          const std::string& member, std::string_view option) {
+  if (move_prior && member_cfg.learner.Frame().frame != world::ObsFrame::kWindow) {
+    ThrowInput(
+        "{} {} adds the window observation's move scalars to the Q-values: {} has "
+        "learner.observation = \"{}\"",
+        option, *move_prior, member, member_cfg.learner.observation);
+  }
+}
+
 std::unique_ptr<fault::FaultTolerantPolicy> MakeEvalPolicy(
     const std::string& run_dir, const std::string& member, const RunConfig& member_cfg,
     const world::ScenarioConfig& scenario, const std::string& base_dir, const world::World& world,

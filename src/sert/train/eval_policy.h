@@ -27,6 +27,11 @@ struct EvalAlgo {
 EvalAlgo ResolveEvalAlgo(const std::string& requested, const std::string& run_algo,
                          std::string_view option);
 
+// A move prior asked for at execution (`sert eval --move-prior`, Python's `move_prior`) needs
+// the window observation: an InputError naming `option`, the value and `member` otherwise.
+void CheckMovePriorOption(std::optional<double> move_prior, const RunConfig& member_cfg,
+                          const std::string& member, std::string_view option);
+
 // `member` is RunForFleet(run_dir, world.num_uavs()) and `member_cfg` its config; the bank's
 // members are loaded for `scenario` (file paths relative to `base_dir`). `plus` selects
 // SERT-DQN+, `loop_guard` the loop guard of greedy execution (fault/loop_guard.h); `name` is
