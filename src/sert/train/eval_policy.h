@@ -37,8 +37,9 @@ void CheckMovePriorOption(std::optional<double> move_prior, const RunConfig& mem
 // SERT-DQN+, `loop_guard` the loop guard of greedy execution (fault/loop_guard.h); `name` is
 // the policy's name in summaries and traces; `move_prior`, where given, the move prior β every
 // network of the run flies with instead of its trained learner.move_prior
-// (Learner::SetMovePrior). Throws InputError naming the file on a missing or mismatched model,
-// and naming `move_prior` for a learner without the window observation.
+// (Learner::SetMovePrior). Throws InputError naming the file on a missing or mismatched model;
+// a move prior for a learner without the window observation is SetMovePrior's InputError
+// (callers name their option first with CheckMovePriorOption).
 std::unique_ptr<fault::FaultTolerantPolicy> MakeEvalPolicy(
     const std::string& run_dir, const std::string& member, const RunConfig& member_cfg,
     const world::ScenarioConfig& scenario, const std::string& base_dir, const world::World& world,
