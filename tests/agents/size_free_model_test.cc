@@ -37,6 +37,14 @@ LearnerConfig WindowConfig(bool shared) {
 
 // Q of UAV `uav` on a view of an open rows x cols grid: the UAV at (1, 1), another at (0, 2),
 // the cell (1, 2) covered.
+// Q_net(v, ·) of learner `l` on one view the test built.
+std::array<float, 4> QOf(Learner& l, const world::LocalView& v, int net = 0) {
+  std::array<float, 4> q{};
+  l.ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1), nullptr,
+               std::span<std::array<float, 4>>(&q, 1), {});
+  return q;
+}
+
 std::array<float, 4> QOnAView(Learner& l, int rows, int cols, int uav) {
   std::vector<uint8_t> cdm(static_cast<size_t>(rows * cols), 0);
   cdm[static_cast<size_t>(1 * cols + 2)] = static_cast<uint8_t>(world::Cell::kCovered);
@@ -48,11 +56,7 @@ std::array<float, 4> QOnAView(Learner& l, int rows, int cols, int uav) {
   v.self = {1, 1};
   v.others = others;
   v.num_others = 1;
-  std::array<float, 4> q{};
-  const int net = uav;
-  l.ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1), nullptr,
-               std::span<std::array<float, 4>>(&q, 1), {});
-  return q;
+  return QOf(l, v, uav);
 }
 
 TEST(SizeFreeModel, AWindowModelFliesAnotherGridAndFleetWithoutItsMixer) {
@@ -294,15 +298,25 @@ TEST(SizeFreeModel, TheIdleInputIsPartOfTheModel) {
   v.self = {4, 4};
   auto q = [&](int idle_steps) {
     v.idle_steps = idle_steps;
-    std::array<float, 4> out{};
-    const int net = 0;
-    flown->ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1),
-                      nullptr, std::span<std::array<float, 4>>(&out, 1), {});
-    return out;
+    return QOf(*flown, v);
   };
   EXPECT_NE(q(0), q(32));
   EXPECT_EQ(q(32), q(100));  // saturated
 }
+
+// The move-prior tests' view: UAV at (1, 2) on 6 x 6, cells (1, 1) and (1, 2) covered, so
+// the nearest cells left lie up, in row 0.
+struct PriorView {
+  std::vector<uint8_t> cdm = std::vector<uint8_t>(36, 0);
+  world::LocalView v;
+  explicit PriorView(world::ObsSpec frame) {
+    cdm[1 * 6 + 1] = cdm[1 * 6 + 2] = static_cast<uint8_t>(world::Cell::kCovered);
+    v.rows = v.cols = 6;
+    v.cdm = cdm.data();
+    v.self = {1, 2};
+    v.frame = frame;
+  }
+};
 
 // learner.move_prior: each Q-value is the network's plus β times the window's scalar for that
 // move toward the nearest cell left, in acting as in the saved model's metadata.
@@ -312,24 +326,11 @@ TEST(SizeFreeModel, TheMovePriorAddsTheMoveScalarsToTheQValues) {
   prior.move_prior = 0.75;
   const auto plain = MakeLearner(WindowConfig(true), TinyReplay(), *world, 3, 1);
   const auto with = MakeLearner(prior, TinyReplay(), *world, 3, 1);  // the same weights
-  std::vector<uint8_t> cdm(36, 0);
-  cdm[1 * 6 + 1] = cdm[1 * 6 + 2] = static_cast<uint8_t>(world::Cell::kCovered);
-  world::LocalView v;
-  v.rows = v.cols = 6;
-  v.cdm = cdm.data();
-  v.self = {1, 2};
-  v.frame = prior.Frame();
-  std::vector<float> obs(static_cast<size_t>(world::LocalObsSize(6, 6, v.frame)));
-  world::EncodeLocal(v, obs.data());
-  const int at = world::WindowMoveScalarOffset(v.frame);
-  auto q = [&](Learner& l) {
-    std::array<float, 4> out{};
-    const int net = 0;
-    l.ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1), nullptr,
-                 std::span<std::array<float, 4>>(&out, 1), {});
-    return out;
-  };
-  const auto a = q(*plain), b = q(*with);
+  const PriorView view(prior.Frame());
+  std::vector<float> obs(static_cast<size_t>(world::LocalObsSize(6, 6, view.v.frame)));
+  world::EncodeLocal(view.v, obs.data());
+  const int at = world::WindowMoveScalarOffset(view.v.frame);
+  const auto a = QOf(*plain, view.v), b = QOf(*with, view.v);
   for (int m = 0; m < 4; ++m) {
     EXPECT_NEAR(b[m] - a[m], 0.75f * obs[static_cast<size_t>(at + m)], 1e-5f) << m;
   }
@@ -360,20 +361,8 @@ TEST(SizeFreeModel, SetMovePriorFliesAModelWithAnotherPrior) {
   plain->SaveModel(file, {});
   const auto flown = MakeLearner(WindowConfig(true), TinyReplay(), *world, 9, 1);
   flown->LoadModel(file);
-  std::vector<uint8_t> cdm(36, 0);
-  cdm[1 * 6 + 1] = cdm[1 * 6 + 2] = static_cast<uint8_t>(world::Cell::kCovered);
-  world::LocalView v;
-  v.rows = v.cols = 6;
-  v.cdm = cdm.data();
-  v.self = {1, 2};
-  v.frame = prior.Frame();
-  auto q = [&](Learner& l) {
-    std::array<float, 4> out{};
-    const int net = 0;
-    l.ViewValues(std::span<const int>(&net, 1), std::span<const world::LocalView>(&v, 1), nullptr,
-                 std::span<std::array<float, 4>>(&out, 1), {});
-    return out;
-  };
+  const PriorView view(prior.Frame());
+  auto q = [&](Learner& l) { return QOf(l, view.v); };
   const auto own = q(*flown);
   EXPECT_EQ(own, q(*plain));
   flown->SetMovePrior(0.75);
