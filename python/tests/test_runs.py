@@ -82,47 +82,45 @@ class RunsTest(TempDirCase):
         np.testing.assert_allclose(run.policy.q_values(obs["uav_0"], uav=0), h, rtol=1e-4,
                                    atol=1e-4)
 
-    def test_evaluate_with_the_loop_guard_matches_eval(self):
-        out = os.path.join(self.tmp, "guarded")
-        code, _, err = run_cli("eval", "--run", PAPER_SMALL_RUN, "--episodes", "10", "--seed", "7",
-                               "--loop-guard", "--out", out)
+    def evaluate_matches_eval(self, folder, cli_options, columns, episodes=5, **options):
+        """sert.evaluate(**options) on PAPER_SMALL_RUN gives `sert eval CLI_OPTIONS`'s metrics
+        in `columns`, episode by episode (seed 7); returns evaluate's columns."""
+        out = os.path.join(self.tmp, folder)
+        code, _, err = run_cli("eval", "--run", PAPER_SMALL_RUN, "--episodes", str(episodes),
+                               "--seed", "7", *cli_options, "--out", out)
         self.assertEqual(code, 0, err)
         metrics = read_csv(os.path.join(out, "metrics.csv"))
-        cols = sert.evaluate(run=PAPER_SMALL_RUN, episodes=10, seed=7, loop_guard=True)
-        self.assertIn("loop_guard_overrides", cols)
+        cols = sert.evaluate(run=PAPER_SMALL_RUN, episodes=episodes, seed=7, **options)
+        self.assertEqual(len(metrics), episodes)
         for k, row in enumerate(metrics):
-            for name in ("coverage_time_s", "overlap_cells", "loop_guard_overrides"):
+            for name in columns:
                 self.assertEqual(float(cols[name][k]), float(row[name]), (k, name))
+        return cols
+
+    def test_evaluate_with_the_loop_guard_matches_eval(self):
+        cols = self.evaluate_matches_eval(
+            "guarded", ["--loop-guard"],
+            ("coverage_time_s", "overlap_cells", "loop_guard_overrides"), episodes=10,
+            loop_guard=True)
+        self.assertIn("loop_guard_overrides", cols)
         with self.assertRaisesRegex(Exception, "loop_guard applies to a run"):
             sert.evaluate(planner="greedy", preset="paper-small", episodes=1, loop_guard=True)
 
     def test_evaluate_with_the_lookahead_matches_eval(self):
-        out = os.path.join(self.tmp, "lookahead")
-        code, _, err = run_cli("eval", "--run", PAPER_SMALL_RUN, "--episodes", "5", "--seed", "7",
-                               "--lookahead", "100000", "--out", out)
-        self.assertEqual(code, 0, err)
-        metrics = read_csv(os.path.join(out, "metrics.csv"))
-        cols = sert.evaluate(run=PAPER_SMALL_RUN, episodes=5, seed=7, lookahead=100000)
-        for k, row in enumerate(metrics):
-            for name in ("coverage_time_s", "overlap_cells", "success"):
-                self.assertEqual(float(cols[name][k]), float(row[name]), (k, name))
+        self.evaluate_matches_eval("lookahead", ["--lookahead", "100000"],
+                                   ("coverage_time_s", "overlap_cells", "success"),
+                                   lookahead=100000)
         with self.assertRaisesRegex(Exception, "lookahead applies to a run"):
             sert.evaluate(planner="greedy", preset="paper-small", episodes=1, lookahead=5)
 
     def test_evaluate_with_a_move_prior_matches_eval(self):
-        out = os.path.join(self.tmp, "prior")
-        code, _, err = run_cli("eval", "--run", PAPER_SMALL_RUN, "--episodes", "5", "--seed", "7",
-                               "--move-prior", "2.5", "--out", out)
-        self.assertEqual(code, 0, err)
-        metrics = read_csv(os.path.join(out, "metrics.csv"))
-        cols = sert.evaluate(run=PAPER_SMALL_RUN, episodes=5, seed=7, move_prior=2.5)
-        for k, row in enumerate(metrics):
-            for name in ("coverage_time_s", "overlap_cells", "success"):
-                self.assertEqual(float(cols[name][k]), float(row[name]), (k, name))
+        self.evaluate_matches_eval("prior", ["--move-prior", "2.5"],
+                                   ("coverage_time_s", "overlap_cells", "success"), move_prior=2.5)
         with self.assertRaisesRegex(Exception, "move_prior applies to a run"):
             sert.evaluate(planner="greedy", preset="paper-small", episodes=1, move_prior=1)
         for bad in (-0.5, 101, float("nan"), "1", True):
-            with self.assertRaisesRegex(ValueError, r"move_prior = .*: expected a number in 0\.\.100"):
+            with self.assertRaisesRegex(ValueError,
+                                        r"move_prior = .*: expected a number in 0\.\.100"):
                 sert.evaluate(run=PAPER_SMALL_RUN, episodes=1, move_prior=bad)
 
     def test_tiny_madqn_run_with_per_uav_networks(self):
